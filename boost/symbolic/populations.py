@@ -1,0 +1,3 @@
+"""STUB: being implemented."""
+
+__all__: list[str] = []

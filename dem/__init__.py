@@ -1,0 +1,1 @@
+"""dem: placeholder, built by its own issue."""

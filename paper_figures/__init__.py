@@ -1,0 +1,1 @@
+"""paper_figures: placeholder, built by its own issue."""

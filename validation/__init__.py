@@ -1,0 +1,1 @@
+"""validation: placeholder, built by its own issue."""
