@@ -1,0 +1,60 @@
+"""Normal contact between disks: linear spring plus a dashpot set by a restitution.
+
+F_n = k_n δ + c_n δ̇ with c_n = 2 ζ sqrt(m* k_n), ζ = −ln e / sqrt(π² + ln² e)
+(MODEL.md §7), clamped at F_n ≥ 0 so that the dashpot never pulls at the end of a
+contact.  The dashpot work (F_n − k_n δ) δ̇ dt is accumulated as dissipation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+
+from dem.effects.base import Effect, Param
+from dem.laws import contact_time, damping_ratio
+
+
+class Contact(Effect):
+    """Disk–disk normal contact (linear spring–dashpot, never attractive).
+
+    Parameters (``[effects.contact]``): ``stiffness`` k_n (N/m, > 0), ``restitution``
+    e (in (0, 1]).  Stable time scale: the contact time of the lightest pair.
+
+    Examples
+    --------
+    >>> c = Contact.from_table({"stiffness": 1e5, "restitution": 0.5})
+    >>> round(c.kernel_params(None)["zeta"], 4)
+    0.2155
+    """
+
+    name: ClassVar[str] = "contact"
+    params: ClassVar[dict[str, Param]] = {
+        "stiffness": Param("N/m", "normal spring stiffness k_n", lo=0.0, lo_open=True),
+        "restitution": Param("-", "normal coefficient of restitution e", lo=0.0, hi=1.0,
+                             lo_open=True),
+    }
+    provides: ClassVar[tuple[str, ...]] = ("force", "series:elastic", "series:dissipated")
+    accumulators: ClassVar[tuple[str, ...]] = ("e_damp",)
+    doc: ClassVar[str] = __doc__ or ""
+
+    def kernel_params(self, scene: Any) -> dict[str, float]:
+        return {"kn": self.values["stiffness"], "zeta": damping_ratio(self.values["restitution"])}
+
+    def dt_limit(self, scene: Any) -> float:
+        m = np.sort(scene.mass[scene.particles.mobile]) if scene.n_particles else []
+        if len(m) < 2:
+            return math.inf
+        meff = m[0] * m[1] / (m[0] + m[1])
+        return contact_time(self.values["stiffness"], meff, self.values["restitution"])
+
+    def code(self, scene: Any) -> dict[str, str]:
+        return {
+            "pair": (
+                "fn = P_contact_kn * delta + 2.0 * P_contact_zeta * np.sqrt(meff * P_contact_kn) * ddot\n"
+                "if fn < 0.0:\n    fn = 0.0\n"
+                "acc[ACC_e_damp] += (fn - P_contact_kn * delta) * ddot * dt\n"
+            ),
+            "elastic_pair": "e += 0.5 * P_contact_kn * delta * delta\n",
+        }

@@ -1,0 +1,30 @@
+"""Gravity: a uniform body force −m g ŷ on every mobile disk."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from dem.effects.base import Effect, Param
+
+
+class Gravity(Effect):
+    """Uniform gravity along −y.
+
+    Parameters (``[effects.gravity]``): ``g`` (m/s², default 9.81; ≥ 0).
+    Provides the potential energy series Σ m g y.
+
+    Examples
+    --------
+    >>> Gravity.from_table({"g": 1962.0}).values["g"]
+    1962.0
+    """
+
+    name: ClassVar[str] = "gravity"
+    params: ClassVar[dict[str, Param]] = {
+        "g": Param("m/s^2", "gravitational acceleration along -y", default=9.81, lo=0.0),
+    }
+    provides: ClassVar[tuple[str, ...]] = ("force", "series:potential")
+    doc: ClassVar[str] = "Uniform gravity along -y; potential energy sum(m g y)."
+
+    def code(self, scene: Any) -> dict[str, str]:
+        return {"body": "for i in range(n):\n    fy[i] -= m[i] * P_gravity_g\n"}

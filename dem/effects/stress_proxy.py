@@ -1,0 +1,61 @@
+"""The De Blasio–Crosta stress proxy (SI Eq. 3).
+
+σ_i = (Σ_j |T_ij| + |Z_i|) / (2 R_i T): the sum of the magnitudes of the contact
+forces T_ij on disk i plus the magnitude of its total terrain force Z_i, divided by
+the disk's diametral section 2 R T (T the disk thickness).  The SI's literal formula
+puts Z_i inside the sum over j; we read it as added once (our choice, MODEL.md §7).
+The running maximum over the run, with its position and time, is tracked.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from dem.effects.base import Effect, Param
+
+
+class StressProxy(Effect):
+    """Per-disk stress proxy σ_i (Pa) and its running maximum.
+
+    No parameters; uses the scene's disk thickness.
+
+    Examples
+    --------
+    >>> StressProxy.from_table({}).name
+    'stress_proxy'
+    """
+
+    name: ClassVar[str] = "stress_proxy"
+    params: ClassVar[dict[str, Param]] = {}
+    needs: ClassVar[tuple[str, ...]] = ("contact",)
+    provides: ClassVar[tuple[str, ...]] = ("particle:stress_proxy", "series:stress_proxy_max")
+    particle_fields: ClassVar[tuple[str, ...]] = ("sp_sum", "zx", "zy", "sigma")
+    accumulators: ClassVar[tuple[str, ...]] = ("sigma_max", "sigma_max_x", "sigma_max_y",
+                                               "sigma_max_t")
+    doc: ClassVar[str] = __doc__ or ""
+
+    def kernel_params(self, scene: Any) -> dict[str, float]:
+        return {"thickness": scene.thickness}
+
+    def code(self, scene: Any) -> dict[str, str]:
+        return {
+            "reset": (
+                "pf[i, PF_sp_sum] = 0.0\npf[i, PF_zx] = 0.0\npf[i, PF_zy] = 0.0\n"
+            ),
+            "pair_after": (
+                "fmag = np.sqrt(fxp * fxp + fyp * fyp)\n"
+                "pf[i, PF_sp_sum] += fmag\npf[j, PF_sp_sum] += fmag\n"
+            ),
+            "wall_after": "pf[i, PF_zx] += fxw\npf[i, PF_zy] += fyw\n",
+            "post": (
+                "for i in range(n):\n"
+                "    sig = (pf[i, PF_sp_sum] + np.sqrt(pf[i, PF_zx] ** 2 + pf[i, PF_zy] ** 2))"
+                " / (2.0 * r[i] * P_stress_proxy_thickness)\n"
+                "    pf[i, PF_sigma] = sig\n"
+                "    if sig > acc[ACC_sigma_max]:\n"
+                "        acc[ACC_sigma_max] = sig\n"
+                "        acc[ACC_sigma_max_x] = x[i]\n"
+                "        acc[ACC_sigma_max_y] = y[i]\n"
+                "        acc[ACC_sigma_max_t] = t\n"
+            ),
+        }

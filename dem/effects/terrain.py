@@ -1,0 +1,109 @@
+"""Contact between disks and the terrain (polyline segments, two-sided).
+
+Same laws as the disk–disk contact — linear spring, dashpot from a restitution,
+clamped at F_n ≥ 0, Coulomb friction with a tangential spring — with the terrain's
+own parameters, which each terrain part may override (e.g. a frictionless slope and
+a μ = 0.577 floor).  The contact point is the nearest point of a segment; a shared
+vertex is handled once (by the segment that ends there, and only when the disk lies
+beyond both neighbouring segments), so a disk on a convex break is not pushed twice.
+The first contact with a segment tagged ``floor`` is recorded (time and momentum):
+it defines p_h0 of the momentum boost (MODEL.md §7).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+
+from dem.effects.base import Effect, Param
+from dem.kernel import SEG
+from dem.laws import contact_time
+
+
+class Terrain(Effect):
+    """Disk–terrain contact.
+
+    Parameters (``[effects.terrain]``): ``stiffness`` (N/m, > 0), ``restitution``
+    (in (0, 1]), ``friction`` μ (≥ 0, default 0), ``stiffness_ratio`` k_t/k_n
+    (default 2/7).  Terrain parts may override ``stiffness``, ``restitution`` and
+    ``friction``.
+
+    Examples
+    --------
+    >>> Terrain.from_table({"stiffness": 1e5, "restitution": 0.5}).values["friction"]
+    0.0
+    """
+
+    name: ClassVar[str] = "terrain"
+    params: ClassVar[dict[str, Param]] = {
+        "stiffness": Param("N/m", "terrain normal stiffness", lo=0.0, lo_open=True),
+        "restitution": Param("-", "terrain restitution", lo=0.0, hi=1.0, lo_open=True),
+        "friction": Param("-", "terrain Coulomb friction (default for all parts)", default=0.0,
+                          lo=0.0),
+        "stiffness_ratio": Param("-", "tangential/normal stiffness k_t/k_n", default=2.0 / 7.0,
+                                 lo=0.0, lo_open=True, hi=10.0),
+    }
+    provides: ClassVar[tuple[str, ...]] = ("force", "torque", "series:dissipated",
+                                           "series:first_floor_contact")
+    accumulators: ClassVar[tuple[str, ...]] = ("e_damp_wall", "e_fric_wall", "wall_fx",
+                                               "wall_fy")
+    doc: ClassVar[str] = __doc__ or ""
+
+    def has_friction(self, scene: Any) -> bool:
+        seg = scene.segment_table()
+        return bool(np.any(seg[:, SEG["mu"]] > 0.0))
+
+    def kernel_params(self, scene: Any) -> dict[str, float]:
+        return {}
+
+    def dt_limit(self, scene: Any) -> float:
+        if scene.n_particles == 0 or scene.segment_table().shape[0] == 0:
+            return math.inf
+        seg = scene.segment_table()
+        m = float(np.min(scene.mass[scene.particles.mobile], initial=np.inf))
+        if not math.isfinite(m):
+            return math.inf
+        out = math.inf
+        for kn, e in {(float(a), float(b)) for a, b in zip(seg[:, SEG["kn"]], scene.segment_restitution())}:
+            out = min(out, contact_time(kn, m, e))
+        return out
+
+    def code(self, scene: Any) -> dict[str, str]:
+        fric = self.has_friction(scene)
+        out = {
+            "body": "acc[ACC_wall_fx] = 0.0\nacc[ACC_wall_fy] = 0.0\n",
+            "wall_after": "acc[ACC_wall_fx] += fxw\nacc[ACC_wall_fy] += fyw\n",
+            "wall": (
+                "kw = seg[s, SEG_kn]\n"
+                "fn = kw * delta + 2.0 * seg[s, SEG_zeta] * np.sqrt(m[i] * kw) * ddot\n"
+                "if fn < 0.0:\n    fn = 0.0\n"
+                "acc[ACC_e_damp_wall] += (fn - kw * delta) * ddot * dt\n"
+            ),
+            "elastic_wall": "e += 0.5 * seg[s, SEG_kn] * delta * delta\n",
+        }
+        if fric:
+            out["wall"] += (
+                "ktw = seg[s, SEG_kt]\n"
+                "xi0 = wl_xi[kk]\n"
+                "xit = xi0 + vt * dt\n"
+                "ft = -ktw * xit\n"
+                "fmax = seg[s, SEG_mu] * fn\n"
+                "if ft > fmax:\n"
+                "    ft = fmax\n"
+                "    xit = -ft / ktw\n"
+                "elif ft < -fmax:\n"
+                "    ft = -fmax\n"
+                "    xit = -ft / ktw\n"
+                "wl_xi[kk] = xit\n"
+                "acc[ACC_e_fric_wall] += (-0.5 * (ft - ktw * xi0) * vt * dt\n"
+                "                         - 0.5 * ktw * (xit * xit - xi0 * xi0))\n"
+            )
+            out["wall_apart"] = (
+                "if wl_xi[kk] != 0.0:\n"
+                "    acc[ACC_e_fric_wall] += 0.5 * seg[s, SEG_kt] * wl_xi[kk] * wl_xi[kk]\n"
+                "    wl_xi[kk] = 0.0\n"
+            )
+            out["elastic_wall"] += "e += 0.5 * seg[s, SEG_kt] * wl_xi[kk] * wl_xi[kk]\n"
+        return out

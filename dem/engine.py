@@ -1,0 +1,374 @@
+"""The run loop: build the kernel, step in compiled chunks, sample, guard, checkpoint.
+
+One chunk of steps (the output interval) runs inside a single compiled call; between
+chunks the engine samples the observables, writes snapshots, updates the progress
+bar and, if asked, a checkpoint.  A checkpoint holds the complete state — positions,
+velocities, forces, neighbour and wall lists *with their contact history*,
+accumulators and the samples so far — so that a resumed run is bit-identical to an
+uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dem.kernel import (
+    ST_CODE,
+    ST_FIRST_FLOOR_STEP,
+    ST_PART,
+    ST_REBUILDS,
+    ST_STEP,
+    STATUS_NAN,
+    STATUS_OK,
+    STATUS_OVERLAP,
+    build_kernel,
+)
+from dem.neighbours import build_pair_list, build_wall_list
+from dem.observe import Result, new_series
+from dem.scene import Scene
+
+STATE_ARRAYS = (
+    "x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "nl_start", "nl_j", "nl_xi",
+    "ref_x", "ref_y", "ref_t", "wl_start", "wl_seg", "wl_xi", "acc", "status",
+)
+
+
+class SimulationError(RuntimeError):
+    """A run stopped on a guard (NaN/inf, excessive overlap); what was written is kept."""
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python, numpy, numba and rockboost (recorded in every output)."""
+    import numba
+
+    try:
+        from importlib.metadata import version
+
+        rb = version("rockboost")
+    except Exception:  # pragma: no cover - not installed
+        rb = "unknown"
+    return {"python": platform.python_version(), "numpy": np.__version__,
+            "numba": numba.__version__, "rockboost": rb, "platform": platform.platform()}
+
+
+class Engine:
+    """Holds the state of one run of a :class:`~dem.scene.Scene`.
+
+    Use :func:`dem.run` for the common case.
+
+    Examples
+    --------
+    >>> import dem
+    >>> eng = Engine(dem.load_scene("free_fall"))
+    >>> eng.advance(10); eng.step
+    10
+    """
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        self.effect_names = tuple(scene.effects)
+        self.mod, self.layout, self.kernel_path = build_kernel(scene.effect_list(), scene)
+        p = scene.particles
+        n = p.n
+        m = scene.mass
+        self.r = p.radius.copy()
+        self.m = m
+        self.inv_m = np.where(p.mobile, 1.0 / m, 0.0)
+        self.inv_I = np.where(p.mobile, 2.0 / (m * p.radius**2), 0.0)
+        self.mobile = p.mobile.copy()
+        self.group = p.group.copy()
+        self.seg = scene.segment_table().copy()
+        shake = scene.effects.get("base_shaking")
+        self.shake = shake.table() if shake is not None else np.zeros((0, 5))
+        self.prm = np.zeros(max(len(self.layout.prm), 1))
+        for eff in scene.effect_list():
+            for key, val in eff.kernel_params(scene).items():
+                self.prm[self.layout.prm[f"P_{eff.name}_{key}"]] = val
+        self.dt = scene.dt
+        self.skin = scene.skin
+        self.g = scene.effects["gravity"].values["g"] if "gravity" in scene.effects else 0.0
+        st: dict[str, np.ndarray] = {
+            "x": p.x.copy(), "y": p.y.copy(), "vx": p.vx.copy(), "vy": p.vy.copy(),
+            "w": p.omega.copy(), "fx": np.zeros(n), "fy": np.zeros(n), "tq": np.zeros(n),
+            "pf": np.zeros((n, max(len(self.layout.pf), 1))),
+            "acc": np.zeros(len(self.layout.acc)),
+            "status": np.zeros(8, dtype=np.int64),
+            "ref_t": np.zeros(2),
+        }
+        st["status"][ST_FIRST_FLOOR_STEP] = -1
+        st["nl_start"], st["nl_j"] = build_pair_list(st["x"], st["y"], self.r, self.skin)
+        st["nl_xi"] = np.zeros(st["nl_j"].shape[0])
+        st["wl_start"], st["wl_seg"] = build_wall_list(st["x"], st["y"], self.r, self.skin,
+                                                       self.seg)
+        st["wl_xi"] = np.zeros(st["wl_seg"].shape[0])
+        st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
+        self.state = st
+        self.step = 0
+        self.t = 0.0
+        # forces at t = 0 (dt = 0: no history increment, no work accumulated)
+        self._forces(0.0)
+        self.series = new_series(scene.name, self.effect_names)
+        self.snapshots: list[dict[str, np.ndarray]] = []
+
+    # ------------------------------------------------------------------ kernel calls
+    def _forces(self, dt: float) -> None:
+        s = self.state
+        self.mod.compute_forces(
+            self.r.shape[0], self.step, self.t, dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
+            s["fx"], s["fy"], s["tq"], self.r, self.m, s["pf"], s["nl_start"], s["nl_j"],
+            s["nl_xi"], self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
+            s["status"], self.shake, self.scene.run.max_overlap)
+
+    def advance(self, n_steps: int) -> int:
+        """Advance up to ``n_steps`` steps in one compiled call; returns steps done."""
+        s = self.state
+        out = self.mod.advance(
+            n_steps, self.step, self.t, self.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
+            s["fx"], s["fy"], s["tq"], self.r, self.m, self.inv_m, self.inv_I, self.mobile,
+            s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"], s["ref_t"],
+            self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
+            s["status"], self.shake, self.scene.run.max_overlap)
+        (s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"]) = out
+        done = int(s["status"][5])
+        self.step += done
+        self.t = self.step * self.dt
+        return done
+
+    # ------------------------------------------------------------------ observables
+    def sample(self) -> None:
+        """Append one sample of every series."""
+        s = self.state
+        m, mob = self.m, self.mobile
+        vx, vy, w = s["vx"], s["vy"], s["w"]
+        acc, idx = s["acc"], self.layout.acc
+        rec: dict[str, float] = {
+            "t": self.t,
+            "px": float(np.sum(m[mob] * vx[mob])),
+            "py": float(np.sum(m[mob] * vy[mob])),
+        }
+        rot = 0.5 * float(np.sum(w[mob] ** 2 / self.inv_I[mob])) if mob.any() else 0.0
+        rec["kinetic"] = 0.5 * float(np.sum(m[mob] * (vx[mob] ** 2 + vy[mob] ** 2))) + rot
+        rec["kinetic_rot"] = rot
+        rec["potential"] = self.g * float(np.sum(m[mob] * s["y"][mob]))
+        rec["elastic"] = float(self.mod.elastic_energy(
+            s["x"], s["y"], self.r, self.m, s["nl_start"], s["nl_j"], s["nl_xi"], self.seg,
+            s["wl_start"], s["wl_seg"], s["wl_xi"], self.prm, self.shake, self.t))
+        damp = sum(acc[idx[k]] for k in ("e_damp", "e_damp_wall") if k in idx)
+        fric = sum(acc[idx[k]] for k in ("e_fric", "e_fric_wall") if k in idx)
+        rec["dissipated_damping"] = float(damp)
+        rec["dissipated_friction"] = float(fric)
+        rec["dissipated"] = float(damp + fric)
+        if "wall_fx" in idx:
+            rec["terrain_fx"] = float(acc[idx["wall_fx"]])
+            rec["terrain_fy"] = float(acc[idx["wall_fy"]])
+        if "w_ext" in idx:
+            rec["w_ext"] = float(acc[idx["w_ext"]])
+        if "sigma" in self.layout.pf:
+            rec["stress_proxy_max"] = float(np.max(s["pf"][:, self.layout.pf["sigma"]],
+                                                   initial=0.0))
+        for gname, gid in self.scene.groups.items():
+            sel = (self.group == gid) & mob
+            rec[f"px_{gname}"] = float(np.sum(m[sel] * vx[sel]))
+            rec[f"py_{gname}"] = float(np.sum(m[sel] * vy[sel]))
+        for k, v in rec.items():
+            self.series.setdefault(k, [])
+            self.series[k].append(v)  # type: ignore[union-attr]
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Per-particle fields now (copies)."""
+        s = self.state
+        snap = {"t": np.array(self.t), "x": s["x"].copy(), "y": s["y"].copy(),
+                "vx": s["vx"].copy(), "vy": s["vy"].copy(), "omega": s["w"].copy(),
+                "radius": self.r.copy(), "group": self.group.copy()}
+        if "sigma" in self.layout.pf:
+            snap["stress_proxy"] = s["pf"][:, self.layout.pf["sigma"]].copy()
+        return snap
+
+    def events(self) -> dict[str, Any]:
+        s, idx = self.state, self.layout.acc
+        ev: dict[str, Any] = {"neighbour_rebuilds": int(s["status"][ST_REBUILDS])}
+        k = int(s["status"][ST_FIRST_FLOOR_STEP])
+        if k >= 0:
+            ev["first_floor_contact"] = {"step": k, "t": float(s["acc"][idx["first_floor_t"]]),
+                                         "px": float(s["acc"][idx["first_floor_px"]]),
+                                         "py": float(s["acc"][idx["first_floor_py"]])}
+        if "sigma_max" in idx:
+            ev["stress_proxy_peak"] = {"sigma": float(s["acc"][idx["sigma_max"]]),
+                                       "x": float(s["acc"][idx["sigma_max_x"]]),
+                                       "y": float(s["acc"][idx["sigma_max_y"]]),
+                                       "t": float(s["acc"][idx["sigma_max_t"]])}
+        return ev
+
+    def check_status(self) -> None:
+        st = self.state["status"]
+        code = int(st[ST_CODE])
+        if code == STATUS_OK:
+            return
+        step, i = int(st[ST_STEP]), int(st[ST_PART])
+        if code == STATUS_NAN:
+            cause = ("a non-finite position or velocity; likely cause: dt too large for the "
+                     "stiffness (check dt/t_c in `python -m dem info`) or a bad input value")
+        elif code == STATUS_OVERLAP:
+            cause = (f"an overlap above run.max_overlap = {self.scene.run.max_overlap} x radius; "
+                     "likely cause: contact stiffness too low for the impact speed, or dt too large")
+        else:  # pragma: no cover
+            cause = f"status {code}"
+        raise SimulationError(
+            f"run of scene {self.scene.name!r} stopped at step {step} (t = {step * self.dt:.6g} s), "
+            f"particle {i}: {cause}"
+        )
+
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint(self, path: str | Path) -> Path:
+        """Write the complete state (with contact history and samples) to ``path``."""
+        path = Path(path)
+        arrays = {f"state/{k}": v for k, v in self.state.items()}
+        arrays.update({f"series/{k}": np.asarray(v) for k, v in self.series.items()})
+        for i, snap in enumerate(self.snapshots):
+            for k, v in snap.items():
+                arrays[f"snap{i:06d}/{k}"] = np.asarray(v)
+        arrays["step"] = np.array(self.step)
+        arrays["scene_json"] = np.array(json.dumps(self.scene.to_dict(), default=str))
+        arrays["scene_hash"] = np.array(self.scene.content_hash())
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, **arrays)
+        tmp.replace(path)
+        return path
+
+    def restore(self, path: str | Path) -> None:
+        """Load a checkpoint written by :meth:`checkpoint` for the same scene."""
+        with np.load(Path(path), allow_pickle=False) as z:
+            if str(z["scene_hash"]) != self.scene.content_hash():
+                raise ValueError(f"checkpoint {path} belongs to a different scene")
+            for k in STATE_ARRAYS:
+                self.state[k] = z[f"state/{k}"].copy()
+            self.step = int(z["step"])
+            self.t = self.step * self.dt
+            self.series = new_series(self.scene.name, self.effect_names)
+            snaps: dict[str, dict[str, np.ndarray]] = {}
+            for key in z.files:
+                if key.startswith("series/"):
+                    self.series[key[7:]] = list(z[key])
+                elif key.startswith("snap"):
+                    head, name = key.split("/", 1)
+                    snaps.setdefault(head, {})[name] = z[key].copy()
+            self.snapshots = [snaps[k] for k in sorted(snaps)]
+
+
+def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
+        checkpoint_every: int | None = None, resume: bool = False,
+        formats: tuple[str, ...] = ("npz",), stop_after: int | None = None) -> Result:
+    """Run a scene to its end and return the :class:`~dem.observe.Result`.
+
+    Parameters
+    ----------
+    scene : Scene
+        A validated scene (:func:`dem.load_scene`).
+    out : path, optional
+        Output folder: ``result.npz`` (series, snapshots, scene, meta), ``scene.json``,
+        ``meta.json``, ``checkpoint.npz`` and, per ``formats``, ``trajectory.h5``
+        (``"h5"``) and VTK files with a ``.pvd`` series (``"vtk"``).
+    progress : bool
+        Show a tqdm progress bar.
+    checkpoint_every : int, optional
+        Write ``out/checkpoint.npz`` every this many output samples (needs ``out``).
+    resume : bool
+        Continue from ``out/checkpoint.npz`` (bit-identical to an uninterrupted run).
+    stop_after : int, optional
+        Stop (as if interrupted) after this many output samples; for tests.
+
+    Examples
+    --------
+    >>> import dem
+    >>> r = dem.run(dem.load_scene("free_fall"), progress=False)
+    >>> round(float(r.series["t"][-1]), 6)
+    0.5
+    """
+    from tqdm.auto import tqdm
+
+    from dem import io
+
+    t_wall0 = time.perf_counter()
+    eng = Engine(scene)
+    t_build = time.perf_counter() - t_wall0
+    outdir = Path(out) if out is not None else None
+    if outdir is not None:
+        outdir.mkdir(parents=True, exist_ok=True)
+    if resume:
+        if outdir is None or not (outdir / "checkpoint.npz").is_file():
+            raise FileNotFoundError(f"no checkpoint.npz in {outdir} to resume from")
+        eng.restore(outdir / "checkpoint.npz")
+    total = scene.n_steps
+    per = max(1, int(round(scene.run.output_interval / scene.dt)))
+    snap_every = (max(1, int(round(scene.run.snapshot_interval / (per * scene.dt))))
+                  if scene.run.snapshot_interval > 0 else 0)
+    crit = scene.dt_critical()
+    if progress:
+        ratio = f"{scene.dt / crit:.3g}" if math.isfinite(crit) else "n/a"
+        print(f"[dem] {scene.name}: {scene.n_particles} disks, effects "
+              f"{', '.join(eng.effect_names)}; dt = {scene.dt:.4g} s, dt/t_c = {ratio}, "
+              f"{total} steps")
+    if eng.step == 0:
+        eng.sample()
+        if snap_every:
+            eng.snapshots.append(eng.snapshot())
+    n_out = len(eng.series["t"])
+    bar = tqdm(total=total, initial=eng.step, disable=not progress, unit="step",
+               desc=scene.name, leave=False)
+    t_run0 = time.perf_counter()
+    steps_run = 0
+    error: SimulationError | None = None
+    try:
+        while eng.step < total:
+            if stop_after is not None and n_out >= stop_after:
+                break
+            todo = min(per, total - eng.step)
+            done = eng.advance(todo)
+            steps_run += done
+            bar.update(done)
+            eng.sample()
+            n_out += 1
+            try:
+                eng.check_status()
+            except SimulationError as err:
+                error = err
+                eng.snapshots.append(eng.snapshot())
+                break
+            if snap_every and (n_out - 1) % snap_every == 0:
+                eng.snapshots.append(eng.snapshot())
+            if checkpoint_every and outdir is not None and (n_out - 1) % checkpoint_every == 0:
+                eng.checkpoint(outdir / "checkpoint.npz")
+    finally:
+        bar.close()
+    wall = time.perf_counter() - t_run0
+    series = new_series(scene.name, eng.effect_names)
+    for k, v in eng.series.items():
+        series[k] = np.asarray(v, dtype=float)
+    meta: dict[str, Any] = {
+        "scene_name": scene.name, "scene_hash": scene.content_hash(),
+        "effects": list(eng.effect_names), "seed": scene.run.seed,
+        "n_particles": scene.n_particles, "dt": scene.dt, "dt_critical": crit,
+        "steps": eng.step, "versions": versions(), "kernel": eng.kernel_path,
+        "timing": {"build_s": t_build, "run_s": wall, "steps_run": steps_run,
+                   "particle_steps_per_s": (steps_run * scene.n_particles / wall
+                                            if wall > 0 else float("nan"))},
+        "complete": eng.step >= total and error is None,
+    }
+    meta.update(eng.events())
+    if error is not None:
+        meta["error"] = str(error)
+    result = Result(series=series, snapshots=eng.snapshots, scene=scene.to_dict(), meta=meta)
+    if outdir is not None:
+        io.write_outputs(result, outdir, formats)
+        if error is not None or not meta["complete"]:
+            eng.checkpoint(outdir / "checkpoint.npz")
+    if error is not None:
+        raise error
+    return result

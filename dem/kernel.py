@@ -1,0 +1,411 @@
+"""Assemble one step function specialised to exactly the effects of a scene.
+
+The generated source is written to a file under the kernel cache directory (default
+``~/.cache/rockboost/kernels``, override with ``ROCKBOOST_KERNEL_CACHE``) named by the
+hash of its text, imported as a module and compiled by Numba with ``cache=True``: a
+second run of a scene with the same effects neither regenerates nor recompiles.
+
+Composition happens at code-generation time, not at run time: an effect that a scene
+does not name contributes no source line, so it costs nothing in the hot loop.
+
+Local names available to effect fragments
+-----------------------------------------
+Per particle ``i``: ``x, y, vx, vy, w`` (position m, velocity m/s, angular velocity
+rad/s), ``fx, fy, tq`` (force N, torque N m being accumulated), ``r, m`` (radius m,
+mass kg), ``inv_m, inv_I``, ``pf`` (per-particle scratch fields, columns named by the
+effects, e.g. ``pf[i, PF_sigma]``), ``acc`` (run accumulators, e.g. ``acc[ACC_e_damp]``),
+``t`` (time at the end of the step, s), ``dt``, ``step`` (global step index).
+
+Pair slot (inside ``if delta > 0.0``): ``i, j, k`` (list entry), ``nx, ny`` (unit
+normal from j to i), ``tx, ty`` (tangent, ``(-ny, nx)``), ``delta`` (overlap, m),
+``ddot`` (overlap rate, m/s), ``vt`` (tangential relative velocity of i w.r.t. j at
+the contact, m/s, only if an effect declares it needs it), ``meff`` (kg), ``fn`` (normal
+force on i along n, set by the contact effect), ``ft`` (tangential force on i along
+t, set by the friction effect), ``nl_xi[k]`` (tangential spring history, m).
+
+Terrain slot (inside ``if delta > 0.0``): ``i, s`` (segment), ``kk`` (wall-list
+entry), ``nx, ny`` (unit normal from the terrain to the particle), ``tx, ty``,
+``delta``, ``ddot``, ``vt``, ``fn``, ``ft``, ``wl_xi[kk]``, ``seg[s, SEG_*]``
+(segment geometry and material), ``tux, tuy, tvx, tvy`` (terrain displacement and
+velocity, zero unless a terrain-motion effect is present).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+#: columns of the segment table ``seg``
+SEG_COLUMNS = (
+    "x0", "y0", "x1", "y1", "ux", "uy", "length", "tag", "next", "prev",
+    "kn", "zeta", "mu", "kt",
+)
+SEG = {name: i for i, name in enumerate(SEG_COLUMNS)}
+
+#: the terrain tags
+TAG_SLOPE = 0
+TAG_FLOOR = 1
+TAG_OTHER = 2
+
+#: status slots
+ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE = range(6)
+STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
+
+#: accumulators always present
+BASE_ACC = ("first_floor_px", "first_floor_py", "first_floor_t")
+
+
+@dataclass(frozen=True)
+class KernelLayout:
+    """Index maps shared between the generated kernel and the engine."""
+
+    pf: dict[str, int]
+    acc: dict[str, int]
+    prm: dict[str, int]
+    pair_friction: bool
+    wall_friction: bool
+
+
+def _cache_dir() -> Path:
+    root = os.environ.get("ROCKBOOST_KERNEL_CACHE")
+    path = Path(root) if root else Path.home() / ".cache" / "rockboost" / "kernels"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def layout_for(effects: list[Any], scene: Any) -> KernelLayout:
+    """Assign scratch columns, accumulator slots and parameter slots for ``effects``."""
+    pf: dict[str, int] = {}
+    acc: dict[str, int] = {name: i for i, name in enumerate(BASE_ACC)}
+    prm: dict[str, int] = {}
+    for eff in effects:
+        for col in getattr(eff, "particle_fields", ()):
+            pf.setdefault(col, len(pf))
+        for name in getattr(eff, "accumulators", ()):
+            acc.setdefault(name, len(acc))
+        for key in eff.kernel_params(scene):
+            prm[f"P_{eff.name}_{key}"] = len(prm)
+    names = {e.name for e in effects}
+    return KernelLayout(
+        pf=pf, acc=acc, prm=prm,
+        pair_friction="friction" in names,
+        wall_friction="terrain" in names and scene_has_wall_friction(scene),
+    )
+
+
+def scene_has_wall_friction(scene: Any) -> bool:
+    terrain = scene.effects.get("terrain")
+    return terrain is not None and terrain.has_friction(scene)
+
+
+def _indent(src: str, n: int) -> str:
+    return textwrap.indent(textwrap.dedent(src).strip("\n"), " " * n) + "\n" if src.strip() else ""
+
+
+def _slot(effects: list[Any], scene: Any, slot: str, depth: int) -> str:
+    parts = []
+    for eff in effects:
+        frag = eff.code(scene).get(slot, "")
+        if frag.strip():
+            parts.append(_indent(f"# -- {eff.name}\n" + textwrap.dedent(frag), depth))
+    return "".join(parts)
+
+
+def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
+    """Return the kernel module source for ``effects`` and its layout."""
+    lay = layout_for(effects, scene)
+    names = {e.name for e in effects}
+    has_contact = "contact" in names
+    has_terrain = "terrain" in names
+    needs_vt_pair = lay.pair_friction
+    needs_vt_wall = lay.wall_friction
+    moving = any(getattr(e, "moves_terrain", False) for e in effects)
+
+    consts = [f"PF_{k} = {v}" for k, v in lay.pf.items()]
+    consts += [f"ACC_{k} = {v}" for k, v in lay.acc.items()]
+    consts += [f"SEG_{k} = {v}" for k, v in SEG.items()]
+    bind = "".join(f"    {name} = prm[{idx}]\n" for name, idx in lay.prm.items())
+
+    # ---- pair forces -----------------------------------------------------------
+    pair = ""
+    if has_contact:
+        vt_src = (
+            "vt = dvx * tx + dvy * ty - (r[i] * w[i] + r[j] * w[j])\n" if needs_vt_pair else ""
+        )
+        apart = _slot(effects, scene, "pair_apart", 4)
+        else_src = "else:\n" + apart if apart else ""
+        pair = (
+            "for i in range(n):\n"
+            "    xi_ = x[i]\n    yi_ = y[i]\n    ri_ = r[i]\n"
+            "    for k in range(nl_start[i], nl_start[i + 1]):\n"
+            "        j = nl_j[k]\n"
+            "        dx = xi_ - x[j]\n        dy = yi_ - y[j]\n"
+            "        dsq = dx * dx + dy * dy\n"
+            "        rs = ri_ + r[j]\n"
+            "        if dsq < rs * rs:\n"
+            "            dist = np.sqrt(dsq)\n"
+            "            delta = rs - dist\n"
+            "            if delta > max_overlap_frac * min(ri_, r[j]):\n"
+            "                status[ST_CODE] = STATUS_OVERLAP\n"
+            "                status[ST_STEP] = step\n"
+            "                status[ST_PART] = i\n"
+            "            nx = dx / dist\n            ny = dy / dist\n"
+            "            tx = -ny\n            ty = nx\n"
+            "            dvx = vx[i] - vx[j]\n            dvy = vy[i] - vy[j]\n"
+            "            ddot = -(dvx * nx + dvy * ny)\n"
+            "            meff = m[i] * m[j] / (m[i] + m[j])\n"
+            + _indent(vt_src, 12)
+            + "            fn = 0.0\n            ft = 0.0\n"
+            + _slot(effects, scene, "pair", 12)
+            + "            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
+            "            fx[i] += fxp\n            fy[i] += fyp\n"
+            "            fx[j] -= fxp\n            fy[j] -= fyp\n"
+            "            tq[i] -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
+            + _slot(effects, scene, "pair_after", 12)
+            + _indent(else_src, 8)
+        )
+
+    # ---- terrain forces --------------------------------------------------------
+    wall = ""
+    if has_terrain:
+        vt_src = "vt = dvx * tx + dvy * ty - r[i] * w[i]\n" if needs_vt_wall else ""
+        apart = _slot(effects, scene, "wall_apart", 4)
+        else_src = "else:\n" + apart if apart else ""
+        wall = (
+            "for i in range(n):\n"
+            "    px_ = x[i] - tux\n    py_ = y[i] - tuy\n"
+            "    for kk in range(wl_start[i], wl_start[i + 1]):\n"
+            "        s = wl_seg[kk]\n"
+            "        ex = px_ - seg[s, SEG_x0]\n        ey = py_ - seg[s, SEG_y0]\n"
+            "        lam = ex * seg[s, SEG_ux] + ey * seg[s, SEG_uy]\n"
+            "        L = seg[s, SEG_length]\n"
+            "        use = True\n"
+            "        if lam <= 0.0:\n"
+            "            use = seg[s, SEG_prev] < 0.0\n"
+            "            lam = 0.0\n"
+            "        elif lam >= L:\n"
+            "            nxt = int(seg[s, SEG_next])\n"
+            "            if nxt >= 0:\n"
+            "                lam2 = (px_ - seg[nxt, SEG_x0]) * seg[nxt, SEG_ux] + (py_ - seg[nxt, SEG_y0]) * seg[nxt, SEG_uy]\n"
+            "                use = lam2 <= 0.0\n"
+            "            lam = L\n"
+            "        cx = seg[s, SEG_x0] + lam * seg[s, SEG_ux]\n"
+            "        cy = seg[s, SEG_y0] + lam * seg[s, SEG_uy]\n"
+            "        dx = px_ - cx\n        dy = py_ - cy\n"
+            "        dsq = dx * dx + dy * dy\n"
+            "        if use and dsq < r[i] * r[i] and dsq > 0.0:\n"
+            "            dist = np.sqrt(dsq)\n"
+            "            delta = r[i] - dist\n"
+            "            if delta > max_overlap_frac * r[i]:\n"
+            "                status[ST_CODE] = STATUS_OVERLAP\n"
+            "                status[ST_STEP] = step\n"
+            "                status[ST_PART] = i\n"
+            "            nx = dx / dist\n            ny = dy / dist\n"
+            "            tx = -ny\n            ty = nx\n"
+            "            dvx = vx[i] - tvx\n            dvy = vy[i] - tvy\n"
+            "            ddot = -(dvx * nx + dvy * ny)\n"
+            + _indent(vt_src, 12)
+            + "            fn = 0.0\n            ft = 0.0\n"
+            + _slot(effects, scene, "wall", 12)
+            + "            fxw = fn * nx + ft * tx\n            fyw = fn * ny + ft * ty\n"
+            "            fx[i] += fxw\n            fy[i] += fyw\n"
+            "            tq[i] -= r[i] * ft\n"
+            + ("            acc[ACC_w_ext] += (fxw * tvx + fyw * tvy) * dt\n" if moving else "")
+            + _slot(effects, scene, "wall_after", 12)
+            + "            if seg[s, SEG_tag] == 1.0 and status[ST_FIRST_FLOOR_STEP] < 0:\n"
+            "                status[ST_FIRST_FLOOR_STEP] = step\n"
+            "                fpx = 0.0\n                fpy = 0.0\n"
+            "                for q in range(n):\n"
+            "                    fpx += m[q] * vx[q]\n                    fpy += m[q] * vy[q]\n"
+            "                acc[ACC_first_floor_px] = fpx\n"
+            "                acc[ACC_first_floor_py] = fpy\n"
+            "                acc[ACC_first_floor_t] = t\n"
+            + _indent(else_src, 8)
+        )
+
+    terrain_motion = _slot(effects, scene, "terrain_motion", 4)
+    if not terrain_motion:
+        terrain_motion = "    tux = 0.0\n    tuy = 0.0\n    tvx = 0.0\n    tvy = 0.0\n"
+    imports = "".join(sorted({e.code(scene).get("imports", "") for e in effects}))
+
+    src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names))}. Do not edit."""
+import numpy as np
+from numba import njit
+from dem.neighbours import build_pair_list, build_wall_list, transfer_history
+{imports}
+ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE = range(6)
+STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
+{chr(10).join(consts)}
+
+
+@njit(cache=True)
+def compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
+                   nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi,
+                   acc, prm, status, shake, max_overlap_frac):
+{bind}    for i in range(n):
+        fx[i] = 0.0
+        fy[i] = 0.0
+        tq[i] = 0.0
+{_slot(effects, scene, "reset", 8)}{terrain_motion}{_slot(effects, scene, "body", 4)}{_indent(pair, 4)}{_indent(wall, 4)}{_slot(effects, scene, "post", 4)}    return tux, tuy
+
+
+@njit(cache=True)
+def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I, mobile, pf,
+            nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, skin,
+            seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac):
+    n = x.shape[0]
+    half = 0.5 * dt
+    lim = 0.25 * skin * skin
+    for it in range(n_steps):
+        step = step0 + it + 1
+        t = t0 + (it + 1) * dt
+        dmax = 0.0
+        for i in range(n):
+            if mobile[i]:
+                vx[i] += half * fx[i] * inv_m[i]
+                vy[i] += half * fy[i] * inv_m[i]
+                w[i] += half * tq[i] * inv_I[i]
+                x[i] += dt * vx[i]
+                y[i] += dt * vy[i]
+            ddx = x[i] - ref_x[i]
+            ddy = y[i] - ref_y[i]
+            dd = ddx * ddx + ddy * ddy
+            if dd > dmax:
+                dmax = dd
+        # terrain displacement since the last build counts toward the skin
+        tdx, tdy = terrain_offset(t, shake)
+        dterr = np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2)
+        if (np.sqrt(dmax) + dterr) ** 2 > lim:
+            new_start, new_j = build_pair_list(x, y, r, skin)
+            nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
+            nl_start = new_start
+            nl_j = new_j
+            new_ws, new_wseg = build_wall_list(x - tdx, y - tdy, r, skin, seg)
+            wl_xi = transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)
+            wl_start = new_ws
+            wl_seg = new_wseg
+            for i in range(n):
+                ref_x[i] = x[i]
+                ref_y[i] = y[i]
+            ref_t[0] = tdx
+            ref_t[1] = tdy
+            status[ST_REBUILDS] += 1
+        compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
+                       nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi,
+                       acc, prm, status, shake, max_overlap_frac)
+        bad = False
+        for i in range(n):
+            if mobile[i]:
+                vx[i] += half * fx[i] * inv_m[i]
+                vy[i] += half * fy[i] * inv_m[i]
+                w[i] += half * tq[i] * inv_I[i]
+            else:
+                vx[i] = 0.0
+                vy[i] = 0.0
+                w[i] = 0.0
+            if not (np.isfinite(x[i]) and np.isfinite(vx[i]) and np.isfinite(y[i]) and np.isfinite(vy[i])):
+                if not bad:
+                    status[ST_CODE] = STATUS_NAN
+                    status[ST_STEP] = step
+                    status[ST_PART] = i
+                bad = True
+        status[ST_STEPS_DONE] = it + 1
+        if status[ST_CODE] != STATUS_OK:
+            break
+    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
+
+
+@njit(cache=True)
+def terrain_offset(t, shake):
+{_slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0" + chr(10)}
+
+@njit(cache=True)
+def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi, prm, shake, t):
+    """Energy stored in contact springs (normal + tangential), J."""
+{bind}    e = 0.0
+    n = x.shape[0]
+    tux, tuy = terrain_offset(t, shake)
+{_indent(_elastic_pairs(effects, scene), 4)}{_indent(_elastic_walls(effects, scene), 4)}    return e
+'''
+    return src, lay
+
+
+def _elastic_pairs(effects: list[Any], scene: Any) -> str:
+    frag = "".join(e.code(scene).get("elastic_pair", "") for e in effects)
+    if not frag.strip():
+        return ""
+    return (
+        "for i in range(n):\n"
+        "    for k in range(nl_start[i], nl_start[i + 1]):\n"
+        "        j = nl_j[k]\n"
+        "        dx = x[i] - x[j]\n        dy = y[i] - y[j]\n"
+        "        rs = r[i] + r[j]\n"
+        "        dsq = dx * dx + dy * dy\n"
+        "        if dsq < rs * rs:\n"
+        "            delta = rs - np.sqrt(dsq)\n"
+        "            meff = m[i] * m[j] / (m[i] + m[j])\n"
+        + _indent(frag, 12)
+    )
+
+
+def _elastic_walls(effects: list[Any], scene: Any) -> str:
+    frag = "".join(e.code(scene).get("elastic_wall", "") for e in effects)
+    if not frag.strip():
+        return ""
+    return (
+        "for i in range(n):\n"
+        "    px_ = x[i] - tux\n    py_ = y[i] - tuy\n"
+        "    for kk in range(wl_start[i], wl_start[i + 1]):\n"
+        "        s = wl_seg[kk]\n"
+        "        ex = px_ - seg[s, SEG_x0]\n        ey = py_ - seg[s, SEG_y0]\n"
+        "        lam = min(max(ex * seg[s, SEG_ux] + ey * seg[s, SEG_uy], 0.0), seg[s, SEG_length])\n"
+        "        dx = px_ - (seg[s, SEG_x0] + lam * seg[s, SEG_ux])\n"
+        "        dy = py_ - (seg[s, SEG_y0] + lam * seg[s, SEG_uy])\n"
+        "        dsq = dx * dx + dy * dy\n"
+        "        if dsq < r[i] * r[i] and dsq > 0.0:\n"
+        "            delta = r[i] - np.sqrt(dsq)\n"
+        + _indent(frag, 12)
+    )
+
+
+_LOADED: dict[str, Any] = {}
+
+
+def build_kernel(effects: list[Any], scene: Any) -> tuple[Any, KernelLayout, str]:
+    """Generate (or reuse) the kernel module for ``effects``.
+
+    Returns the imported module (with ``advance``, ``compute_forces``,
+    ``elastic_energy``), its layout and the path of the generated source.
+
+    Examples
+    --------
+    >>> import dem
+    >>> from dem.kernel import build_kernel
+    >>> scene = dem.load_scene("free_fall")
+    >>> mod, layout, path = build_kernel(scene.effect_list(), scene)
+    >>> hasattr(mod, "advance"), "friction" in open(path).read()
+    (True, False)
+    """
+    src, lay = generate_source(effects, scene)
+    digest = hashlib.sha256(src.encode()).hexdigest()[:16]
+    modname = f"rockboost_kernel_{digest}"
+    path = _cache_dir() / f"{modname}.py"
+    if modname in _LOADED:
+        return _LOADED[modname], lay, str(path)
+    if not path.exists() or path.read_text() != src:
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        tmp.write_text(src)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(modname, path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = mod
+    spec.loader.exec_module(mod)
+    _LOADED[modname] = mod
+    return mod, lay, str(path)

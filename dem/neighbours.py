@@ -1,0 +1,240 @@
+"""Neighbour search: hashed cell lists building Verlet (skin) lists in CSR form.
+
+Pair lists are *half* lists: entry ``k`` in ``nl_start[i] <= k < nl_start[i + 1]``
+holds a neighbour ``j > i`` whose surface lies within ``skin`` of disk ``i``'s
+(``|x_i - x_j| < r_i + r_j + skin``).  The engine rebuilds the lists when any disk
+has moved more than ``skin / 2`` since the last build (plus the terrain's own
+displacement), so no contact can be missed between rebuilds.
+
+Cells are hashed (``(cx, cy)`` → slot of a table of size ~2N) so that a disk thrown
+far away does not blow up a dense grid; hash collisions only add candidates, which
+the distance test removes.  Work is O(N) for a bounded number of disks per cell.
+
+Contact history (the tangential spring of each pair or disk–segment contact) lives
+in arrays aligned with the lists; :func:`transfer_history` carries it across a
+rebuild by matching ``(i, j)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_P1 = 73856093
+_P2 = 19349663
+
+
+@njit(cache=True)
+def _hash(cx, cy, size):
+    h = (cx * _P1) ^ (cy * _P2)
+    h = h % size
+    if h < 0:
+        h += size
+    return h
+
+
+@njit(cache=True)
+def build_pair_list(x, y, r, skin):
+    """Half Verlet list of disk pairs closer than ``r_i + r_j + skin`` (CSR).
+
+    Parameters
+    ----------
+    x, y : ndarray of float64, shape (n,)
+        Disk centres (m).
+    r : ndarray of float64, shape (n,)
+        Radii (m).
+    skin : float
+        Verlet skin (m).
+
+    Returns
+    -------
+    start : ndarray of int64, shape (n + 1,)
+    nbr : ndarray of int64
+        Neighbours ``j > i`` of disk ``i`` are ``nbr[start[i]:start[i + 1]]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s, j = build_pair_list(np.array([0.0, 1.0, 5.0]), np.zeros(3), np.full(3, 0.5), 0.1)
+    >>> s.tolist(), j.tolist()
+    ([0, 1, 1, 1], [1])
+    """
+    n = x.shape[0]
+    start = np.zeros(n + 1, dtype=np.int64)
+    if n == 0:
+        return start, np.zeros(0, dtype=np.int64)
+    rmax = 0.0
+    xmin = x[0]
+    ymin = y[0]
+    for i in range(n):
+        if r[i] > rmax:
+            rmax = r[i]
+        if x[i] < xmin:
+            xmin = x[i]
+        if y[i] < ymin:
+            ymin = y[i]
+    cell = 2.0 * rmax + skin
+    size = 2 * n + 1
+    cx = np.empty(n, dtype=np.int64)
+    cy = np.empty(n, dtype=np.int64)
+    slot = np.empty(n, dtype=np.int64)
+    counts = np.zeros(size + 1, dtype=np.int64)
+    for i in range(n):
+        cx[i] = int(np.floor((x[i] - xmin) / cell))
+        cy[i] = int(np.floor((y[i] - ymin) / cell))
+        slot[i] = _hash(cx[i], cy[i], size)
+        counts[slot[i] + 1] += 1
+    for h in range(size):
+        counts[h + 1] += counts[h]
+    order = np.empty(n, dtype=np.int64)
+    fill = counts[:-1].copy()
+    for i in range(n):
+        order[fill[slot[i]]] = i
+        fill[slot[i]] += 1
+    # two passes: count, then fill (exact CSR, deterministic order)
+    hs = np.empty(9, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for i in range(n):
+                start[i + 1] += start[i]
+            nbr = np.empty(start[n], dtype=np.int64)
+            pos = start[:-1].copy()
+        for i in range(n):
+            xi = x[i]
+            yi = y[i]
+            ri = r[i]
+            for a in range(9):
+                hs[a] = _hash(cx[i] + a // 3 - 1, cy[i] + a % 3 - 1, size)
+            for a in range(9):
+                h = hs[a]
+                # a slot reached from two offsets (hash collision) is visited once
+                dup = False
+                for b in range(a):
+                    if hs[b] == h:
+                        dup = True
+                if not dup:
+                    for q in range(counts[h], counts[h + 1]):
+                        j = order[q]
+                        if j <= i:
+                            continue
+                        # only the true neighbouring cells (the slot may hold others)
+                        if abs(cx[j] - cx[i]) > 1 or abs(cy[j] - cy[i]) > 1:
+                            continue
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        cut = ri + r[j] + skin
+                        if dx * dx + dy * dy < cut * cut:
+                            if sweep == 0:
+                                start[i + 1] += 1
+                            else:
+                                nbr[pos[i]] = j
+                                pos[i] += 1
+    return start, nbr
+
+
+@njit(cache=True)
+def build_pair_list_brute(x, y, r, skin):
+    """All-pairs O(n²) reference for :func:`build_pair_list` (same ordering rules).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s, j = build_pair_list_brute(np.array([0.0, 1.0]), np.zeros(2), np.full(2, 0.5), 0.1)
+    >>> j.tolist()
+    [1]
+    """
+    n = x.shape[0]
+    start = np.zeros(n + 1, dtype=np.int64)
+    tmp = []
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            cut = r[i] + r[j] + skin
+            if dx * dx + dy * dy < cut * cut:
+                tmp.append(j)
+        start[i + 1] = len(tmp)
+    nbr = np.empty(len(tmp), dtype=np.int64)
+    for k in range(len(tmp)):
+        nbr[k] = tmp[k]
+    return start, nbr
+
+
+@njit(cache=True)
+def _segment_distance_sq(px, py, seg, s):
+    ex = px - seg[s, 0]
+    ey = py - seg[s, 1]
+    lam = ex * seg[s, 4] + ey * seg[s, 5]
+    if lam < 0.0:
+        lam = 0.0
+    elif lam > seg[s, 6]:
+        lam = seg[s, 6]
+    dx = px - (seg[s, 0] + lam * seg[s, 4])
+    dy = py - (seg[s, 1] + lam * seg[s, 5])
+    return dx * dx + dy * dy
+
+
+@njit(cache=True)
+def build_wall_list(x, y, r, skin, seg):
+    """Per-disk list of terrain segments within ``r_i + skin`` (CSR).
+
+    ``seg`` is the segment table of :mod:`dem.kernel` (columns x0, y0, x1, y1, ux, uy,
+    length, ...); positions are in the terrain's frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> seg = np.zeros((1, 14)); seg[0, :7] = [-5, 0, 5, 0, 1, 0, 10]
+    >>> s, k = build_wall_list(np.array([0.0, 0.0]), np.array([0.55, 3.0]), np.full(2, 0.5), 0.1, seg)
+    >>> s.tolist(), k.tolist()
+    ([0, 1, 1], [0])
+    """
+    n = x.shape[0]
+    ns = seg.shape[0]
+    start = np.zeros(n + 1, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for i in range(n):
+                start[i + 1] += start[i]
+            out = np.empty(start[n], dtype=np.int64)
+            pos = start[:-1].copy()
+        for i in range(n):
+            cut = r[i] + skin
+            for s in range(ns):
+                if _segment_distance_sq(x[i], y[i], seg, s) < cut * cut:
+                    if sweep == 0:
+                        start[i + 1] += 1
+                    else:
+                        out[pos[i]] = s
+                        pos[i] += 1
+    return start, out
+
+
+@njit(cache=True)
+def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
+    """Carry per-contact history from an old list to a rebuilt one by matching ``(i, j)``.
+
+    Entries of the new list absent from the old one start at zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> v = transfer_history(np.array([0, 1, 1]), np.array([1]), np.array([0.25]),
+    ...                      np.array([0, 1, 1]), np.array([1]))
+    >>> v.tolist()
+    [0.25]
+    """
+    n = new_start.shape[0] - 1
+    out = np.zeros(new_nbr.shape[0], dtype=np.float64)
+    if old_val.shape[0] == 0:
+        return out
+    for i in range(n):
+        a0 = old_start[i]
+        a1 = old_start[i + 1]
+        for k in range(new_start[i], new_start[i + 1]):
+            j = new_nbr[k]
+            for q in range(a0, a1):
+                if old_nbr[q] == j:
+                    out[k] = old_val[q]
+                    break
+    return out

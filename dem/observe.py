@@ -1,0 +1,224 @@
+"""Observables of a run and the :class:`Result` that carries them.
+
+The engine samples the series at the output cadence; this module defines what is
+sampled and how derived measures (momentum boost, stress-proxy peak) are computed
+from the samples.  Functions here read arrays only: analysis never reaches back
+into the engine.
+
+Series (SI units)
+-----------------
+``t`` (s); ``px``, ``py`` (total momentum of the mobile disks, kg m/s);
+``kinetic`` (translational + rotational, J), ``kinetic_rot`` (J); ``potential``
+(Σ m g y, J; zero without gravity); ``elastic`` (energy in contact springs, J);
+``dissipated`` (dashpot + friction work, accumulated directly, J) and its parts
+``dissipated_damping``, ``dissipated_friction``; ``w_ext`` (work done by a moving
+terrain, J, only with base shaking); ``stress_proxy_max`` (largest σ_i at the
+sample, Pa, only with the stress proxy); ``px_<group>``, ``py_<group>`` per
+particle set.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: series that exist only when an effect is declared
+SERIES_NEEDS = {
+    "stress_proxy_max": "stress_proxy",
+    "w_ext": "base_shaking",
+    "dissipated_friction_wall": "terrain",
+}
+
+
+class ObservableError(KeyError):
+    """An observable was asked of a run whose scene does not provide it."""
+
+    def __str__(self) -> str:  # KeyError quotes its message; keep it readable
+        return str(self.args[0])
+
+
+class Series(dict):
+    """``dict`` of series that explains which effect an absent observable needs."""
+
+    scene_name: str = ""
+    effects: tuple[str, ...] = ()
+
+    def __missing__(self, key: str) -> np.ndarray:
+        need = SERIES_NEEDS.get(key)
+        if need is not None and need not in self.effects:
+            raise ObservableError(
+                f"series {key!r} needs effect '{need}', which scene {self.scene_name!r} does not "
+                f"declare (declared: {', '.join(self.effects)})"
+            )
+        raise ObservableError(f"no series {key!r}; available: {', '.join(sorted(self))}")
+
+
+@dataclass
+class Result:
+    """Outcome of :func:`dem.run`: sampled series, snapshots, derived measures.
+
+    Attributes
+    ----------
+    series : Series
+        Name → array sampled at the output cadence (see module docstring).
+    snapshots : list[dict]
+        Per-particle fields (``t``, ``x``, ``y``, ``vx``, ``vy``, ``omega``,
+        ``radius``, ``group``, and ``stress_proxy`` when declared).
+    scene : dict
+        The scene table that produced the run.
+    meta : dict
+        Versions, seed, scene hash, timing, events (first floor contact,
+        stress-proxy maximum, rebuilds).
+    """
+
+    series: Series
+    snapshots: list[dict[str, np.ndarray]] = field(default_factory=list)
+    scene: dict[str, Any] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def effects(self) -> tuple[str, ...]:
+        return tuple(self.meta.get("effects", ()))
+
+    def _need(self, effect: str, what: str) -> None:
+        if effect not in self.effects:
+            raise ObservableError(
+                f"{what} needs effect '{effect}', which scene {self.meta.get('scene_name')!r} "
+                f"does not declare (declared: {', '.join(self.effects)})"
+            )
+
+    def first_floor_contact(self) -> dict[str, float]:
+        """Time (s) and total momentum (kg m/s) at the first contact with a floor segment.
+
+        Raises :class:`ObservableError` when no disk touched the floor.
+        """
+        self._need("terrain", "first_floor_contact()")
+        ev = self.meta.get("first_floor_contact")
+        if not ev:
+            raise ObservableError("no disk touched a floor segment during the run")
+        return dict(ev)
+
+    def momentum_boost(self) -> float:
+        """Zhao et al. (2017) boost (p_peak − p_h0)/p_h0 (MODEL.md §7).
+
+        p_h0 is the horizontal momentum of all mobile disks at the step of the first
+        floor contact (recorded exactly by the kernel), p_peak the largest sampled
+        horizontal momentum after it.  Returns ``inf`` when p_h0 = 0 and the peak is
+        positive (vertical slope).
+
+        Examples
+        --------
+        >>> import dem
+        >>> r = dem.run(dem.load_scene("burst_kink", n_particles=64), progress=False)
+        >>> r.momentum_boost() > 0
+        True
+        """
+        ev = self.first_floor_contact()
+        p0 = ev["px"]
+        t, px = self.series["t"], self.series["px"]
+        after = px[t >= ev["t"]]
+        peak = float(after.max()) if after.size else p0
+        peak = max(peak, p0)
+        if p0 == 0.0:
+            return math.inf if peak > 0 else 0.0
+        return (peak - p0) / abs(p0)
+
+    def stress_peak_x(self) -> float:
+        """x (m, kink at 0) where the stress proxy reached its largest value in the run.
+
+        Raises :class:`ObservableError` when the scene does not declare ``stress_proxy``.
+        """
+        self._need("stress_proxy", "stress_peak_x()")
+        return float(self.meta["stress_proxy_peak"]["x"])
+
+    def stress_peak(self) -> dict[str, float]:
+        """Largest stress proxy of the run (Pa) with its time (s) and position (m)."""
+        self._need("stress_proxy", "stress_peak()")
+        return dict(self.meta["stress_proxy_peak"])
+
+    def energy_balance(self) -> dict[str, np.ndarray]:
+        """Terms of E_0 + W_ext = E_p + E_k + E_el + E_diss and the relative residual.
+
+        ``residual`` is (E_p + E_k + E_el + E_diss − W_ext − E_0) / E_scale with E_scale
+        = |E_0| + max|W_ext| + max E_k (so a scene starting at rest is still scaled).
+        """
+        s = self.series
+        total = s["potential"] + s["kinetic"] + s["elastic"] + s["dissipated"]
+        wext = s["w_ext"] if "w_ext" in s else np.zeros_like(total)
+        e0 = total[0] - wext[0]
+        scale = abs(e0) + float(np.max(np.abs(wext))) + float(np.max(s["kinetic"]))
+        return {"total": total, "w_ext": wext, "e0": np.full_like(total, e0),
+                "residual": (total - wext - e0) / (scale if scale > 0 else 1.0)}
+
+    # ------------------------------------------------------------------ files
+    def save(self, path: str | Path) -> Path:
+        """Write the result to one ``.npz`` file (series, snapshots, scene, meta).
+
+        Examples
+        --------
+        >>> import dem, tempfile, os
+        >>> r = dem.run(dem.load_scene("free_fall"), progress=False)
+        >>> p = r.save(os.path.join(tempfile.mkdtemp(), "r.npz"))
+        >>> float(dem.load_result(p).series["t"][-1]) == float(r.series["t"][-1])
+        True
+        """
+        path = Path(path)
+        arrays: dict[str, np.ndarray] = {f"series/{k}": v for k, v in self.series.items()}
+        for i, snap in enumerate(self.snapshots):
+            for k, v in snap.items():
+                arrays[f"snap{i:06d}/{k}"] = np.asarray(v)
+        arrays["scene_json"] = np.array(json.dumps(self.scene, default=_jsonable))
+        arrays["meta_json"] = np.array(json.dumps(self.meta, default=_jsonable))
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez_compressed(tmp, **arrays)
+        tmp.replace(path)
+        return path
+
+
+def _jsonable(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(type(o))
+
+
+def load_result(path: str | Path) -> Result:
+    """Read a :class:`Result` written by :meth:`Result.save`.
+
+    Examples
+    --------
+    >>> import dem, tempfile, os
+    >>> p = dem.run(dem.load_scene("free_fall"), progress=False).save(
+    ...     os.path.join(tempfile.mkdtemp(), "r.npz"))
+    >>> "px" in dem.load_result(p).series
+    True
+    """
+    with np.load(Path(path), allow_pickle=False) as z:
+        meta = json.loads(str(z["meta_json"]))
+        scene = json.loads(str(z["scene_json"]))
+        series = Series()
+        series.scene_name = meta.get("scene_name", "")
+        series.effects = tuple(meta.get("effects", ()))
+        snaps: dict[str, dict[str, np.ndarray]] = {}
+        for key in z.files:
+            if key.startswith("series/"):
+                series[key[7:]] = z[key]
+            elif key.startswith("snap"):
+                head, name = key.split("/", 1)
+                snaps.setdefault(head, {})[name] = z[key]
+    return Result(series=series, snapshots=[snaps[k] for k in sorted(snaps)], scene=scene,
+                  meta=meta)
+
+
+def new_series(scene_name: str, effects: tuple[str, ...]) -> Series:
+    """An empty :class:`Series` tagged with the scene's effects."""
+    s = Series()
+    s.scene_name = scene_name
+    s.effects = effects
+    return s

@@ -1,0 +1,691 @@
+"""Scenes: geometry + materials + effects + run control, from TOML or Python.
+
+A scene is a TOML table (a file, a shipped name, or a Python ``dict`` of the same
+shape) with the sections ``[scene]``, ``[terrain]``, ``[particles.<set>]``,
+``[effects.<name>]``, ``[run]`` and optional ``[overrides]``.  Every key is
+validated: unknown keys, unknown effect names, missing parameters and values out
+of range are refused with a :class:`~dem.effects.base.SceneError` naming the key,
+the value and the valid range.  See ``dem/scenes/*.toml`` for documented examples
+and :func:`load_scene` for overrides.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dem.effects import REGISTRY, Effect
+from dem.effects.base import Param, SceneError
+from dem.geometry import (
+    Particles,
+    TerrainPart,
+    burst_at_kink,
+    hex_lattice_block,
+    kink_terrain,
+    lammps_bench_block,
+    place_on_slope,
+)
+from dem.kernel import SEG, SEG_COLUMNS, TAG_FLOOR, TAG_OTHER, TAG_SLOPE
+from dem.laws import damping_ratio
+
+TOP_KEYS = {"scene", "terrain", "particles", "effects", "run", "overrides"}
+TAGS = {"slope": TAG_SLOPE, "floor": TAG_FLOOR, "other": TAG_OTHER}
+POS = Param("m", "length", lo=0.0, lo_open=True)
+
+
+def _num(key: str, value: Any, p: Param) -> float:
+    return p.check(key, value)
+
+
+def _int(key: str, value: Any, lo: int, hi: int = 10**9) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | float) or int(value) != value:
+        raise SceneError(f"{key} = {value!r}: expected an integer in [{lo}, {hi}]")
+    if not lo <= int(value) <= hi:
+        raise SceneError(f"{key} = {value!r} is out of range: valid range [{lo}, {hi}]")
+    return int(value)
+
+
+def _take(table: dict[str, Any], allowed: dict[str, Any], where: str) -> dict[str, Any]:
+    """Check ``table``'s keys against ``allowed`` (key → default, ``...`` = required)."""
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        raise SceneError(
+            f"{where}.{unknown[0]} is not a valid key; valid keys: {', '.join(sorted(allowed))}"
+        )
+    out = {}
+    for k, default in allowed.items():
+        if k in table:
+            out[k] = table[k]
+        elif default is ...:
+            raise SceneError(f"{where}.{k} is missing")
+        else:
+            out[k] = default
+    return out
+
+
+@dataclass
+class RunControl:
+    """Run control: durations in s, lengths in m."""
+
+    duration: float
+    dt: float | str
+    safety: float
+    output_interval: float
+    snapshot_interval: float
+    seed: int
+    skin: float | str
+    max_overlap: float
+    overlap_tolerance: float
+
+
+RUN_KEYS: dict[str, Any] = {
+    "duration": ..., "dt": "auto", "safety": 0.02, "output_interval": ...,
+    "snapshot_interval": 0.0, "seed": 1, "skin": "auto", "max_overlap": 0.5,
+    "overlap_tolerance": 0.01, "n_steps": None,
+}
+
+
+@dataclass
+class Scene:
+    """A validated scene.  Build with :func:`load_scene` or :meth:`Scene.from_dict`.
+
+    Attributes
+    ----------
+    name, description : str
+    thickness : float
+        Disk thickness T (m); disk mass ρ π R² T, moment of inertia ½ m R².
+    particles : Particles
+    terrain : list[TerrainPart]
+    effects : dict[str, Effect]
+        In the canonical (registry) order.
+    run : RunControl
+    raw : dict
+        The complete input table after overrides (what :meth:`to_dict` returns).
+    """
+
+    name: str
+    description: str
+    thickness: float
+    particles: Particles
+    terrain: list[TerrainPart]
+    effects: dict[str, Effect]
+    run: RunControl
+    raw: dict[str, Any]
+    groups: dict[str, int] = field(default_factory=dict)
+    base_dir: str | None = None
+
+    # ---------------------------------------------------------------- construction
+    @classmethod
+    def from_dict(cls, table: dict[str, Any], base_dir: str | Path | None = None) -> Scene:
+        """Validate a scene table (the parsed TOML) and build the scene.
+
+        Examples
+        --------
+        >>> s = Scene.from_dict({
+        ...     "scene": {"name": "drop", "thickness": 1.0},
+        ...     "particles": {"ball": {"generator": "list", "x": [0.0], "y": [1.0],
+        ...                            "radius": 0.1, "density": 1000.0}},
+        ...     "effects": {"gravity": {}},
+        ...     "run": {"duration": 0.1, "dt": 1e-3, "output_interval": 0.01}})
+        >>> s.n_particles, s.dt
+        (1, 0.001)
+        """
+        raw = copy.deepcopy(table)
+        unknown = sorted(set(raw) - TOP_KEYS)
+        if unknown:
+            raise SceneError(
+                f"{unknown[0]} is not a scene section; valid sections: {', '.join(sorted(TOP_KEYS))}"
+            )
+        head = _take(raw.get("scene", {}), {"name": "unnamed", "description": "",
+                                            "thickness": 1.0}, "scene")
+        thickness = _num("scene.thickness", head["thickness"], POS)
+        terrain = _terrain(raw.get("terrain"), base_dir)
+        rng = np.random.default_rng(_int("run.seed", raw.get("run", {}).get("seed", 1), 0, 2**63))
+        psets, groups = [], {}
+        for gname, ptable in (raw.get("particles") or {}).items():
+            if not isinstance(ptable, dict):
+                raise SceneError(f"particles.{gname} must be a table")
+            groups[gname] = len(groups)
+            psets.append(_particles(gname, ptable, groups[gname], terrain, raw, rng, base_dir))
+        particles = Particles.concat(psets)
+        effects: dict[str, Effect] = {}
+        etable = raw.get("effects") or {}
+        for ename in etable:
+            if ename not in REGISTRY:
+                raise SceneError(
+                    f"effects.{ename} is not a known effect; known effects: {', '.join(REGISTRY)}"
+                )
+        for ename, ecls in REGISTRY.items():
+            if ename in etable:
+                t = dict(etable[ename] or {})
+                if ename == "base_shaking" and base_dir is not None:
+                    t.setdefault("base_dir", str(base_dir))
+                effects[ename] = ecls.from_table(t)
+        for ename, eff in effects.items():
+            for need in eff.needs:
+                if need not in effects:
+                    raise SceneError(
+                        f"effects.{ename} needs effects.{need}, which the scene does not declare"
+                    )
+        if "terrain" in effects and not terrain:
+            raise SceneError("effects.terrain is declared but the scene has no [terrain]")
+        rt = _take(raw.get("run", {}), RUN_KEYS, "run")
+        run = RunControl(
+            duration=_num("run.duration", rt["duration"], Param("s", "", lo=0.0, lo_open=True)),
+            dt=rt["dt"],
+            safety=_num("run.safety", rt["safety"],
+                        Param("-", "", lo=0.0, lo_open=True, hi=2.0 / math.pi)),
+            output_interval=_num("run.output_interval", rt["output_interval"],
+                                 Param("s", "", lo=0.0, lo_open=True)),
+            snapshot_interval=_num("run.snapshot_interval", rt["snapshot_interval"],
+                                   Param("s", "", lo=0.0)),
+            seed=_int("run.seed", rt["seed"], 0, 2**63),
+            skin=rt["skin"],
+            max_overlap=_num("run.max_overlap", rt["max_overlap"],
+                             Param("-", "", lo=0.0, lo_open=True, hi=1.0)),
+            overlap_tolerance=_num("run.overlap_tolerance", rt["overlap_tolerance"],
+                                   Param("-", "", lo=0.0, hi=1.0)),
+        )
+        scene = cls(name=str(head["name"]), description=str(head["description"]),
+                    thickness=thickness, particles=particles, terrain=terrain, effects=effects,
+                    run=run, raw=raw, groups=groups,
+                    base_dir=str(base_dir) if base_dir is not None else None)
+        scene._validate_run(rt.get("n_steps"))
+        scene._check_overlaps()
+        return scene
+
+    def _validate_run(self, n_steps: Any) -> None:
+        dt = self.run.dt
+        crit = self.dt_critical()
+        if isinstance(dt, str):
+            if dt != "auto":
+                raise SceneError(f"run.dt = {dt!r}: expected 'auto' or a time step in s")
+            if not math.isfinite(crit):
+                raise SceneError(
+                    "run.dt = 'auto' but no declared effect limits the time step "
+                    "(no contact or terrain): give run.dt in s"
+                )
+            self._dt = self.run.safety * crit
+        else:
+            stable = 2.0 / math.pi * crit
+            v = _num("run.dt", dt, Param("s", "", lo=0.0, lo_open=True))
+            if v > stable:
+                raise SceneError(
+                    f"run.dt = {v:g} s is above the stable limit {stable:.4g} s "
+                    f"(2/pi x the shortest contact time {crit:.4g} s); valid range (0, {stable:.4g}]"
+                )
+            self._dt = v
+        if n_steps is not None:
+            self.run.duration = _int("run.n_steps", n_steps, 1) * self._dt
+        skin = self.run.skin
+        rmax = float(self.particles.radius.max()) if self.n_particles else 0.0
+        if isinstance(skin, str):
+            if skin != "auto":
+                raise SceneError(f"run.skin = {skin!r}: expected 'auto' or a length in m")
+            self._skin = 0.2 * rmax if rmax > 0 else 0.1
+        else:
+            self._skin = _num("run.skin", skin, POS)
+
+    def _check_overlaps(self) -> None:
+        from dem.neighbours import build_pair_list
+
+        p = self.particles
+        if p.n < 2 or "contact" not in self.effects:
+            return
+        start, nbr = build_pair_list(p.x, p.y, p.radius, 0.0)
+        i = np.repeat(np.arange(p.n), np.diff(start))
+        d = np.hypot(p.x[i] - p.x[nbr], p.y[i] - p.y[nbr])
+        rel = (p.radius[i] + p.radius[nbr] - d) / np.minimum(p.radius[i], p.radius[nbr])
+        if rel.size and rel.max() > self.run.overlap_tolerance:
+            k = int(np.argmax(rel))
+            raise SceneError(
+                f"initial overlap of particles {int(i[k])} and {int(nbr[k])} is {rel[k]:.3g} "
+                f"x the smaller radius, above run.overlap_tolerance = "
+                f"{self.run.overlap_tolerance} (valid range [0, 1]); relax the packing first"
+            )
+
+    # ---------------------------------------------------------------- derived data
+    @property
+    def n_particles(self) -> int:
+        """Number of disks."""
+        return self.particles.n
+
+    @property
+    def mass(self) -> np.ndarray:
+        """Disk masses ρ π R² T (kg)."""
+        p = self.particles
+        return p.density * math.pi * p.radius**2 * self.thickness
+
+    @property
+    def dt(self) -> float:
+        """The time step (s)."""
+        return self._dt
+
+    @property
+    def skin(self) -> float:
+        """Verlet skin (m)."""
+        return self._skin
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps of the run."""
+        return int(math.ceil(self.run.duration / self._dt - 1e-9))
+
+    def dt_limits(self) -> dict[str, float]:
+        """Contact time t_c (s) of each effect that limits the step."""
+        out = {}
+        for name, eff in self.effects.items():
+            lim = eff.dt_limit(self)
+            if math.isfinite(lim):
+                out[name] = lim
+        return out
+
+    def dt_critical(self) -> float:
+        """Shortest contact time over the declared effects (s); inf if none."""
+        return min(self.dt_limits().values(), default=math.inf)
+
+    def effect_list(self) -> list[Effect]:
+        """Declared effects in canonical order."""
+        return list(self.effects.values())
+
+    def segment_table(self) -> np.ndarray:
+        """Terrain segments as the kernel's table (columns :data:`dem.kernel.SEG_COLUMNS`)."""
+        cached = getattr(self, "_seg", None)
+        if cached is not None:
+            return cached
+        rows = []
+        rest = []
+        ter = self.effects.get("terrain")
+        base = ter.values if ter is not None else {"stiffness": 1.0, "restitution": 1.0,
+                                                    "friction": 0.0, "stiffness_ratio": 2 / 7}
+        for part in self.terrain:
+            mat = {**base, **part.material}
+            pts = part.points
+            first = len(rows)
+            for a in range(len(pts) - 1):
+                (x0, y0), (x1, y1) = pts[a], pts[a + 1]
+                length = math.hypot(x1 - x0, y1 - y0)
+                row = np.zeros(len(SEG_COLUMNS))
+                row[:7] = [x0, y0, x1, y1, (x1 - x0) / length, (y1 - y0) / length, length]
+                row[SEG["tag"]] = TAGS[part.tag]
+                row[SEG["next"]] = len(rows) + 1 if a < len(pts) - 2 else -1
+                row[SEG["prev"]] = len(rows) - 1 if a > 0 else -1
+                row[SEG["kn"]] = mat["stiffness"]
+                row[SEG["zeta"]] = damping_ratio(mat["restitution"])
+                row[SEG["mu"]] = mat["friction"]
+                row[SEG["kt"]] = mat["stiffness_ratio"] * mat["stiffness"]
+                rows.append(row)
+                rest.append(mat["restitution"])
+            del first
+        # join consecutive parts that share an end point (e.g. slope -> floor at the kink)
+        seg = np.array(rows) if rows else np.zeros((0, len(SEG_COLUMNS)))
+        for s in range(len(seg)):
+            if seg[s, SEG["next"]] < 0:
+                for q in range(len(seg)):
+                    if q != s and seg[q, SEG["prev"]] < 0 and np.allclose(seg[s, 2:4], seg[q, 0:2]):
+                        seg[s, SEG["next"]] = q
+                        seg[q, SEG["prev"]] = s
+                        break
+        self._seg = seg
+        self._seg_rest = np.array(rest)
+        return seg
+
+    def segment_restitution(self) -> np.ndarray:
+        """Restitution of each terrain segment."""
+        self.segment_table()
+        return self._seg_rest
+
+    # ---------------------------------------------------------------- serialisation
+    def to_dict(self) -> dict[str, Any]:
+        """The complete scene table (JSON/TOML-able) after overrides.
+
+        Examples
+        --------
+        >>> import dem
+        >>> dem.load_scene("free_fall").to_dict()["scene"]["name"]
+        'free_fall'
+        """
+        return copy.deepcopy(self.raw)
+
+    def content_hash(self) -> str:
+        """SHA-256 (hex) of the canonical JSON of :meth:`to_dict` and of external inputs.
+
+        Examples
+        --------
+        >>> import dem
+        >>> a = dem.load_scene("free_fall"); b = dem.load_scene("free_fall", duration=0.2)
+        >>> a.content_hash() == b.content_hash()
+        False
+        """
+        payload = json.dumps(self.to_dict(), sort_keys=True, default=_json_default)
+        h = hashlib.sha256(payload.encode())
+        shake = self.effects.get("base_shaking")
+        if shake is not None:
+            h.update(shake.table().tobytes())
+        return h.hexdigest()
+
+    def info(self) -> str:
+        """Human-readable summary: effects, dt, particle count and cost estimate."""
+        lines = [f"scene {self.name}: {self.description}".rstrip(": ")]
+        lines.append(f"  particles: {self.n_particles} in groups {list(self.groups)}")
+        lines.append(f"  terrain segments: {self.segment_table().shape[0]}")
+        lines.append("  effects:")
+        for name, eff in self.effects.items():
+            vals = ", ".join(f"{k}={v:g}" for k, v in eff.values.items())
+            lines.append(f"    {name}: {vals}")
+        lim = self.dt_limits()
+        crit = self.dt_critical()
+        for name, t in lim.items():
+            lines.append(f"  contact time from {name}: {t:.4g} s")
+        ratio = f"{self.dt / crit:.4g}" if math.isfinite(crit) else "n/a"
+        lines.append(f"  dt = {self.dt:.4g} s, dt/t_c = {ratio}, steps = {self.n_steps}")
+        lines.append(f"  cost estimate: {self.n_steps * max(self.n_particles, 1):.3g} particle-steps")
+        return "\n".join(lines)
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(f"not serialisable: {type(o)}")
+
+
+# ------------------------------------------------------------------------- terrain
+def _terrain(table: dict[str, Any] | None, base_dir: str | Path | None) -> list[TerrainPart]:
+    if not table:
+        return []
+    table = dict(table)
+    gen = table.get("generator", "kink")
+    parts: list[TerrainPart] = []
+    mats = {k: table.pop(k) for k in ("slope", "floor") if isinstance(table.get(k), dict)}
+    walls = table.pop("walls", [])
+    if gen == "kink":
+        t = _take(table, {"generator": "kink", "slope_deg": ..., "slope_length": ...,
+                          "floor_length": ..., "arc_radius": 0.0, "arc_segments": 16}, "terrain")
+        beta = _num("terrain.slope_deg", t["slope_deg"], Param("deg", "", lo=0.0, hi=90.0,
+                                                                 lo_open=True))
+        parts = kink_terrain(
+            beta,
+            _num("terrain.slope_length", t["slope_length"], POS),
+            _num("terrain.floor_length", t["floor_length"], POS),
+            _num("terrain.arc_radius", t["arc_radius"], Param("m", "", lo=0.0)),
+            _int("terrain.arc_segments", t["arc_segments"], 1, 10000),
+        )
+    elif gen == "polyline":
+        t = _take(table, {"generator": "polyline", "points": None, "file": None,
+                          "tag": "floor"}, "terrain")
+        pts = _points("terrain", t["points"], t["file"], base_dir)
+        parts = [TerrainPart("profile", pts, _tag("terrain.tag", t["tag"]))]
+    elif gen == "lammps_bench":
+        t = _take(table, {"generator": "lammps_bench", "n_particles": ...}, "terrain")
+        _x, _y, geo = lammps_bench_block(_int("terrain.n_particles", t["n_particles"], 10, 10**8))
+        b = math.radians(geo["slope_deg"])
+        parts = kink_terrain(geo["slope_deg"], -geo["x_left"] / math.cos(b), geo["x_right"])
+        for name, xw in (("left_wall", geo["x_left"]), ("right_wall", geo["x_right"])):
+            parts.append(TerrainPart(name, np.array([[xw, 0.0], [xw, geo["height"] + 10.0]])))
+    elif gen == "none":
+        _take(table, {"generator": "none"}, "terrain")
+    else:
+        raise SceneError(
+            f"terrain.generator = {gen!r}: valid generators: kink, polyline, lammps_bench, none"
+        )
+    for name, mat in mats.items():
+        part = next((p for p in parts if p.name == name), None)
+        if part is None:
+            raise SceneError(f"terrain.{name}: this terrain has no part named {name!r}")
+        part.material = _material(f"terrain.{name}", mat)
+    for k, w in enumerate(walls):
+        where = f"terrain.walls[{k}]"
+        w = _take(w, {"name": f"wall{k}", "points": ..., "tag": "other", "stiffness": None,
+                      "restitution": None, "friction": None}, where)
+        mat = {m: w[m] for m in ("stiffness", "restitution", "friction") if w[m] is not None}
+        parts.append(TerrainPart(str(w["name"]), _points(where, w["points"], None, base_dir),
+                                 _tag(f"{where}.tag", w["tag"]), _material(where, mat)))
+    return parts
+
+
+def _tag(key: str, tag: Any) -> str:
+    if tag not in TAGS:
+        raise SceneError(f"{key} = {tag!r}: valid tags: {', '.join(TAGS)}")
+    return str(tag)
+
+
+def _material(where: str, table: dict[str, Any]) -> dict[str, float]:
+    params = {
+        "stiffness": Param("N/m", "", lo=0.0, lo_open=True),
+        "restitution": Param("-", "", lo=0.0, hi=1.0, lo_open=True),
+        "friction": Param("-", "", lo=0.0),
+    }
+    out = {}
+    for k, v in table.items():
+        if k not in params:
+            raise SceneError(f"{where}.{k} is not a valid key; valid keys: {', '.join(params)}")
+        out[k] = params[k].check(f"{where}.{k}", v)
+    return out
+
+
+def _points(where: str, points: Any, file: Any, base_dir: str | Path | None) -> np.ndarray:
+    if file is not None:
+        path = Path(file)
+        if not path.is_absolute() and base_dir is not None:
+            path = Path(base_dir) / path
+        if not path.is_file():
+            raise SceneError(f"{where}.file = {str(file)!r}: file not found")
+        try:
+            pts = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+        except ValueError as err:
+            raise SceneError(f"{where}.file = {str(file)!r}: not a two-column x,z file ({err})") from None
+    elif points is not None:
+        pts = np.asarray(points, dtype=float)
+    else:
+        raise SceneError(f"{where}: give 'points' ([[x, z], ...] in m) or 'file'")
+    if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
+        raise SceneError(f"{where}.points: expected at least two [x, z] pairs, got shape {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise SceneError(f"{where}.points: non-finite coordinate")
+    if np.any(np.hypot(*np.diff(pts, axis=0).T) == 0):
+        raise SceneError(f"{where}.points: repeated point (zero-length segment)")
+    return pts
+
+
+# ----------------------------------------------------------------------- particles
+def _slope_of(terrain: list[TerrainPart], raw: dict[str, Any], where: str) -> float:
+    t = raw.get("terrain") or {}
+    if t.get("generator", "kink") != "kink" or "slope_deg" not in t:
+        raise SceneError(f"{where}.on = 'slope' needs a kink terrain with terrain.slope_deg")
+    return float(t["slope_deg"])
+
+
+def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[TerrainPart],
+               raw: dict[str, Any], rng: np.random.Generator,
+               base_dir: str | Path | None) -> Particles:
+    where = f"particles.{gname}"
+    gen = table.get("generator")
+    dens = Param("kg/m^3", "", lo=0.0, lo_open=True)
+    if gen == "list":
+        t = _take(table, {"generator": "list", "x": ..., "y": ..., "radius": ..., "vx": 0.0,
+                          "vy": 0.0, "omega": 0.0, "density": ..., "mobile": True}, where)
+        x = np.atleast_1d(np.asarray(t["x"], dtype=float))
+        n = x.shape[0]
+
+        def col(k: str, p: Param | None = None) -> np.ndarray:
+            a = np.broadcast_to(np.asarray(t[k], dtype=float), (n,)).copy()
+            if not np.all(np.isfinite(a)):
+                raise SceneError(f"{where}.{k}: non-finite value")
+            if p is not None:
+                for v in a:
+                    p.check(f"{where}.{k}", float(v))
+            return a
+
+        y, r = col("y"), col("radius", POS)
+        vx, vy, w, rho = col("vx"), col("vy"), col("omega"), col("density", dens)
+        mobile = np.broadcast_to(np.asarray(t["mobile"], dtype=bool), (n,)).copy()
+    elif gen == "hex_block":
+        t = _take(table, {"generator": "hex_block", "n_particles": ..., "radius": ...,
+                          "polydispersity": 0.0, "density": ..., "aspect": 2.0, "on": "slope",
+                          "front_distance": None, "drop_height": None, "gap": 0.0,
+                          "speed": 0.0, "origin": None, "angle_deg": 0.0}, where)
+        n = _int(f"{where}.n_particles", t["n_particles"], 1, 10**8)
+        r0 = _num(f"{where}.radius", t["radius"], POS)
+        poly = _num(f"{where}.polydispersity", t["polydispersity"], Param("-", "", lo=0.0, hi=0.9))
+        aspect = _num(f"{where}.aspect", t["aspect"], Param("-", "", lo=0.0, lo_open=True))
+        u, v, r = hex_lattice_block(n, r0, aspect, poly, rng)
+        speed = _num(f"{where}.speed", t["speed"], Param("m/s", "", lo=0.0))
+        if t["on"] == "slope":
+            beta = _slope_of(terrain, raw, where)
+            if (t["front_distance"] is None) == (t["drop_height"] is None):
+                raise SceneError(f"{where}: give exactly one of front_distance or drop_height (m)")
+            if t["front_distance"] is not None:
+                s0 = _num(f"{where}.front_distance", t["front_distance"], Param("m", "", lo=0.0))
+            else:
+                h = _num(f"{where}.drop_height", t["drop_height"], Param("m", "", lo=0.0))
+                s0 = h / math.sin(math.radians(beta))
+            gap = _num(f"{where}.gap", t["gap"], Param("m", "", lo=0.0))
+            # the block's front edge lies front_distance up the slope, its bottom row on it
+            x, y = place_on_slope(u, v, r, beta, s0, gap)
+            b = math.radians(beta)
+            vx = np.full(len(u), speed * math.cos(b))
+            vy = np.full(len(u), -speed * math.sin(b))
+        elif t["on"] == "free":
+            if t["origin"] is None:
+                raise SceneError(f"{where}.origin is missing: give [x, y] in m for on = 'free'")
+            ox, oy = (float(c) for c in t["origin"])
+            a = math.radians(float(t["angle_deg"]))
+            x = ox + u * math.cos(a) - v * math.sin(a)
+            y = oy + u * math.sin(a) + v * math.cos(a)
+            vx = np.full(len(u), speed * math.cos(a))
+            vy = np.full(len(u), speed * math.sin(a))
+        else:
+            raise SceneError(f"{where}.on = {t['on']!r}: valid values: slope, free")
+        n = len(x)
+        w = np.zeros(n)
+        rho = np.full(n, _num(f"{where}.density", t["density"], dens))
+        mobile = np.ones(n, bool)
+    elif gen == "burst":
+        t = _take(table, {"generator": "burst", "n_particles": ..., "radius": ...,
+                          "density": ..., "ejection_speed": ..., "mass_speed": 0.0,
+                          "directions": "even"}, where)
+        n = _int(f"{where}.n_particles", t["n_particles"], 1, 10**8)
+        r0 = _num(f"{where}.radius", t["radius"], POS)
+        beta = _slope_of(terrain, raw, where)
+        vej = _num(f"{where}.ejection_speed", t["ejection_speed"], Param("m/s", "", lo=0.0))
+        u_mass = _num(f"{where}.mass_speed", t["mass_speed"], Param("m/s", "", lo=0.0))
+        if t["directions"] not in ("even", "random"):
+            raise SceneError(f"{where}.directions = {t['directions']!r}: valid values: even, random")
+        ux = u_mass * math.cos(math.radians(beta))
+        x, y, vx, vy = burst_at_kink(n, r0, beta, vej, (ux, 0.0), t["directions"], rng)
+        r = np.full(n, r0)
+        w = np.zeros(n)
+        rho = np.full(n, _num(f"{where}.density", t["density"], dens))
+        mobile = np.ones(n, bool)
+    elif gen == "lammps_bench":
+        t = _take(table, {"generator": "lammps_bench", "n_particles": ...,
+                          "density": 4.0 / math.pi}, where)
+        n_t = _int(f"{where}.n_particles", t["n_particles"], 10, 10**8)
+        x, y, _geo = lammps_bench_block(n_t)
+        n = len(x)
+        r = np.full(n, 0.5)
+        vx, vy, w = np.zeros(n), np.zeros(n), np.zeros(n)
+        rho = np.full(n, _num(f"{where}.density", t["density"], dens))
+        mobile = np.ones(n, bool)
+    else:
+        raise SceneError(
+            f"{where}.generator = {gen!r}: valid generators: list, hex_block, burst, lammps_bench"
+        )
+    return Particles(x=np.asarray(x, float), y=np.asarray(y, float), radius=np.asarray(r, float),
+                     vx=np.asarray(vx, float), vy=np.asarray(vy, float),
+                     omega=np.asarray(w, float), density=np.asarray(rho, float),
+                     mobile=np.asarray(mobile, bool), group=np.full(len(x), gid, np.int64))
+
+
+# -------------------------------------------------------------------- named scenes
+def scene_names() -> list[str]:
+    """Names of the scenes shipped with rockboost (``dem/scenes/*.toml``).
+
+    Examples
+    --------
+    >>> "s1_kink" in scene_names()
+    True
+    """
+    return sorted(p.name[:-5] for p in resources.files("dem.scenes").iterdir()
+                  if p.name.endswith(".toml"))
+
+
+def _set_path(table: dict[str, Any], path: str, value: Any) -> None:
+    keys = path.split(".")
+    cur = table
+    for k in keys[:-1]:
+        nxt = cur.get(k)
+        if not isinstance(nxt, dict):
+            raise SceneError(f"override {path!r}: the scene has no table {k!r}")
+        cur = nxt
+    cur[keys[-1]] = value
+
+
+def load_scene(path_or_name: str | Path | dict[str, Any], **overrides: Any) -> Scene:
+    """Load and validate a scene: a TOML path, a shipped scene name, or a table.
+
+    Overrides are either the scene's declared shortcuts (its ``[overrides]`` table,
+    e.g. ``slope_deg=70`` or ``n_particles=400``), ``duration``/``dt``/``seed``
+    (run control), or any key path written with double underscores
+    (``effects__friction__mu=0.3``).
+
+    Examples
+    --------
+    >>> import dem
+    >>> s = dem.load_scene("s1_kink", slope_deg=70, n_particles=50)
+    >>> s.n_particles, s.raw["terrain"]["slope_deg"]
+    (50, 70)
+    """
+    base_dir: Path | None = None
+    if isinstance(path_or_name, dict):
+        table = copy.deepcopy(path_or_name)
+    else:
+        p = Path(path_or_name)
+        if p.suffix == ".toml" or p.exists():
+            if not p.is_file():
+                raise SceneError(f"scene file {str(p)!r} not found")
+            base_dir = p.resolve().parent
+            text = p.read_text()
+        else:
+            name = str(path_or_name)
+            if name not in scene_names():
+                raise SceneError(
+                    f"scene {name!r} is neither a file nor a shipped scene; shipped scenes: "
+                    f"{', '.join(scene_names())}"
+                )
+            res = resources.files("dem.scenes") / f"{name}.toml"
+            text = res.read_text()
+            base_dir = Path(str(resources.files("dem.scenes")))
+        try:
+            table = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise SceneError(f"scene {str(path_or_name)!r}: invalid TOML: {err}") from None
+    aliases = dict(table.get("overrides") or {})
+    aliases.setdefault("duration", "run.duration")
+    aliases.setdefault("dt", "run.dt")
+    aliases.setdefault("seed", "run.seed")
+    aliases.setdefault("n_steps", "run.n_steps")
+    for key, value in overrides.items():
+        if key in aliases:
+            paths = aliases[key]
+            for path in [paths] if isinstance(paths, str) else paths:
+                _set_path(table, path, value)
+        elif "__" in key:
+            _set_path(table, key.replace("__", "."), value)
+        else:
+            raise SceneError(
+                f"override {key}={value!r} is not known for this scene; valid overrides: "
+                f"{', '.join(sorted(aliases))} (or a key path such as effects__friction__mu)"
+            )
+    return Scene.from_dict(table, base_dir=base_dir)
