@@ -102,6 +102,8 @@ class Engine:
             "status": np.zeros(8, dtype=np.int64),
             "ref_t": np.zeros(2),
         }
+        for k in ("vx", "vy", "w"):  # fixed disks never move (inv_m = inv_I = 0 too)
+            st[k][~p.mobile] = 0.0
         st["status"][ST_FIRST_FLOOR_STEP] = -1
         st["nl_start"], st["nl_j"] = build_pair_list(st["x"], st["y"], self.r, self.skin)
         st["nl_xi"] = np.zeros(st["nl_j"].shape[0])
@@ -301,6 +303,10 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     outdir = Path(out) if out is not None else None
     if outdir is not None:
         outdir.mkdir(parents=True, exist_ok=True)
+        # what `python -m dem resume DIR` needs, written before the first step
+        (outdir / "run.json").write_text(json.dumps(
+            {"scene": scene.to_dict(), "base_dir": scene.base_dir, "formats": list(formats),
+             "checkpoint_every": checkpoint_every}, indent=2, default=str))
     if resume:
         if outdir is None or not (outdir / "checkpoint.npz").is_file():
             raise FileNotFoundError(f"no checkpoint.npz in {outdir} to resume from")

@@ -159,12 +159,18 @@ def place_on_slope(u: np.ndarray, v: np.ndarray, r: np.ndarray, slope_deg: float
 
 def burst_at_kink(n_particles: int, radius: float, slope_deg: float, speed: float,
                   base_velocity: tuple[float, float], directions: str,
-                  rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+                  rng: np.random.Generator, placement: str = "corner") -> tuple[np.ndarray, ...]:
     """Disks released at the kink with isotropic velocities of ``speed`` plus a base.
 
-    Every disk starts at the point where a disk of ``radius`` touches both the slope
-    and the floor (so the sector geometry of MODEL.md §2 holds for the disk centre);
-    direction γ_k is ``2π(k + ½)/n`` ("even") or uniform random ("random").
+    Direction γ_k is ``2π(k + ½)/n`` ("even") or uniform random ("random").
+    ``placement``:
+
+    * ``"corner"`` — every disk starts where it touches both the slope and the floor
+      (the physical burst at the kink; a disk moving into the corner meets both);
+    * ``"sectors"`` — the idealisation of the SI's sector construction: a disk whose
+      lab velocity points into [0, 3π/2) starts touching the slope two radii above the
+      kink (so it meets the slope only), one pointing into [3π/2, 2π) starts on the
+      floor two radii past the kink (so it meets the floor only).
 
     Examples
     --------
@@ -173,18 +179,27 @@ def burst_at_kink(n_particles: int, radius: float, slope_deg: float, speed: floa
     (0.1, 0.1)
     """
     b = math.radians(slope_deg)
-    # centre on the bisector of the free wedge (interior angle pi - b), at distance r from both
-    half = (math.pi - b) / 2.0
-    d = radius / math.sin(half)
-    cx, cy = d * math.cos(half), d * math.sin(half)
     if directions == "even":
         g = 2.0 * math.pi * (np.arange(n_particles) + 0.5) / n_particles
     else:
         g = rng.uniform(0.0, 2.0 * math.pi, n_particles)
-    x = np.full(n_particles, cx)
-    y = np.full(n_particles, cy)
     vx = base_velocity[0] + speed * np.cos(g)
     vy = base_velocity[1] + speed * np.sin(g)
+    if placement == "corner":
+        # centre on the bisector of the free wedge (interior angle pi - b), r from both
+        half = (math.pi - b) / 2.0
+        d = radius / math.sin(half)
+        x = np.full(n_particles, d * math.cos(half))
+        y = np.full(n_particles, d * math.sin(half))
+        return x, y, vx, vy
+    # "sectors": by the direction of the lab velocity
+    lab = np.mod(np.arctan2(vy, vx), 2.0 * math.pi)
+    on_floor = lab >= 1.5 * math.pi
+    s0 = 2.0 * radius
+    sx = -s0 * math.cos(b) + radius * math.sin(b)
+    sy = s0 * math.sin(b) + radius * math.cos(b)
+    x = np.where(on_floor, 2.0 * radius, sx)
+    y = np.where(on_floor, radius, sy)
     return x, y, vx, vy
 
 

@@ -117,124 +117,133 @@ def _slot(effects: list[Any], scene: Any, slot: str, depth: int) -> str:
     return "".join(parts)
 
 
+def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
+    """Source of the loop over the half pair list (all disk–disk contact effects)."""
+    if "contact" not in {e.name for e in effects}:
+        return ""
+    vt_src = "vt = dvx * tx + dvy * ty - (ri_ * w[i] + r[j] * w[j])\n" if lay.pair_friction else ""
+    apart = _slot(effects, scene, "pair_apart", 4)
+    else_src = "else:\n" + apart if apart else ""
+    return (
+        "for i in range(n):\n"
+        "    xi_ = x[i]\n    yi_ = y[i]\n    ri_ = r[i]\n"
+        "    for k in range(nl_start[i], nl_start[i + 1]):\n"
+        "        j = nl_j[k]\n"
+        "        dx = xi_ - x[j]\n        dy = yi_ - y[j]\n"
+        "        dsq = dx * dx + dy * dy\n"
+        "        rs = ri_ + r[j]\n"
+        "        if dsq < rs * rs:\n"
+        "            dist = np.sqrt(dsq)\n"
+        "            delta = rs - dist\n"
+        "            if delta > max_overlap_frac * min(ri_, r[j]):\n"
+        "                status[ST_CODE] = STATUS_OVERLAP\n"
+        "                status[ST_STEP] = step\n"
+        "                status[ST_PART] = i\n"
+        "            inv = 1.0 / dist\n"
+        "            nx = dx * inv\n            ny = dy * inv\n"
+        "            tx = -ny\n            ty = nx\n"
+        "            dvx = vx[i] - vx[j]\n            dvy = vy[i] - vy[j]\n"
+        "            ddot = -(dvx * nx + dvy * ny)\n"
+        "            meff = m[i] * m[j] / (m[i] + m[j])\n"
+        + _indent(vt_src, 12)
+        + "            fn = 0.0\n            ft = 0.0\n"
+        + _slot(effects, scene, "pair", 12)
+        + "            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
+        "            fx[i] += fxp\n            fy[i] += fyp\n"
+        "            fx[j] -= fxp\n            fy[j] -= fyp\n"
+        + ("            tq[i] -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
+           if lay.pair_friction else "")
+        + _slot(effects, scene, "pair_after", 12)
+        + _indent(else_src, 8)
+    )
+
+
+def _particle_forces(effects: list[Any], scene: Any, lay: KernelLayout, moving: bool) -> str:
+    """Per-disk part of a force evaluation for disk ``i``: reset, body forces, terrain."""
+    src = "fx[i] = 0.0\nfy[i] = 0.0\ntq[i] = 0.0\n"
+    src += _slot(effects, scene, "reset", 0) + _slot(effects, scene, "body_i", 0)
+    if "terrain" not in {e.name for e in effects}:
+        return src
+    vt_src = "vt = dvx * tx + dvy * ty - r[i] * w[i]\n" if lay.wall_friction else ""
+    apart = _slot(effects, scene, "wall_apart", 4)
+    else_src = "else:\n" + apart if apart else ""
+    src += (
+        "px_ = x[i] - tux\npy_ = y[i] - tuy\n"
+        "for kk in range(wl_start[i], wl_start[i + 1]):\n"
+        "    s = wl_seg[kk]\n"
+        "    ex = px_ - seg[s, SEG_x0]\n    ey = py_ - seg[s, SEG_y0]\n"
+        "    lam = ex * seg[s, SEG_ux] + ey * seg[s, SEG_uy]\n"
+        "    L = seg[s, SEG_length]\n"
+        "    use = True\n"
+        "    if lam <= 0.0:\n"
+        "        use = seg[s, SEG_prev] < 0.0\n"
+        "        lam = 0.0\n"
+        "    elif lam >= L:\n"
+        "        nxt = int(seg[s, SEG_next])\n"
+        "        if nxt >= 0:\n"
+        "            lam2 = (px_ - seg[nxt, SEG_x0]) * seg[nxt, SEG_ux] + (py_ - seg[nxt, SEG_y0]) * seg[nxt, SEG_uy]\n"
+        "            use = lam2 <= 0.0\n"
+        "        lam = L\n"
+        "    dx = px_ - (seg[s, SEG_x0] + lam * seg[s, SEG_ux])\n"
+        "    dy = py_ - (seg[s, SEG_y0] + lam * seg[s, SEG_uy])\n"
+        "    dsq = dx * dx + dy * dy\n"
+        "    if use and dsq < r[i] * r[i] and dsq > 0.0:\n"
+        "        dist = np.sqrt(dsq)\n"
+        "        delta = r[i] - dist\n"
+        "        if delta > max_overlap_frac * r[i]:\n"
+        "            status[ST_CODE] = STATUS_OVERLAP\n"
+        "            status[ST_STEP] = step\n"
+        "            status[ST_PART] = i\n"
+        "        inv = 1.0 / dist\n"
+        "        nx = dx * inv\n        ny = dy * inv\n"
+        "        tx = -ny\n        ty = nx\n"
+        "        dvx = vx[i] - tvx\n        dvy = vy[i] - tvy\n"
+        "        ddot = -(dvx * nx + dvy * ny)\n"
+        + _indent(vt_src, 8)
+        + "        fn = 0.0\n        ft = 0.0\n"
+        + _slot(effects, scene, "wall", 8)
+        + "        fxw = fn * nx + ft * tx\n        fyw = fn * ny + ft * ty\n"
+        "        fx[i] += fxw\n        fy[i] += fyw\n"
+        + ("        tq[i] -= r[i] * ft\n" if lay.wall_friction else "")
+        + ("        acc[ACC_w_ext] += (fxw * tvx + fyw * tvy) * dt\n" if moving else "")
+        + _slot(effects, scene, "wall_after", 8)
+        + "        if seg[s, SEG_tag] == 1.0 and status[ST_FIRST_FLOOR_STEP] < 0:\n"
+        "            status[ST_FIRST_FLOOR_STEP] = step\n"
+        "            record_floor_contact(m, vx, vy, acc, t)\n"
+        + _indent(else_src, 4)
+    )
+    return src
+
+
 def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
-    """Return the kernel module source for ``effects`` and its layout."""
+    """Return the kernel module source for ``effects`` and its layout.
+
+    One step of ``advance`` is a pass over the disks (kick — the second half kick
+    of the previous step fused with the first of this one — drift, displacement and
+    NaN check), an optional neighbour rebuild, a pass computing the per-disk forces
+    (reset, body forces, terrain contacts), the pair loop and the post slot.
+    Velocities are at half steps inside a chunk; the last half kick closes
+    ``advance``.
+    """
     lay = layout_for(effects, scene)
     names = {e.name for e in effects}
-    has_contact = "contact" in names
-    has_terrain = "terrain" in names
-    needs_vt_pair = lay.pair_friction
-    needs_vt_wall = lay.wall_friction
     moving = any(getattr(e, "moves_terrain", False) for e in effects)
 
     consts = [f"PF_{k} = {v}" for k, v in lay.pf.items()]
     consts += [f"ACC_{k} = {v}" for k, v in lay.acc.items()]
     consts += [f"SEG_{k} = {v}" for k, v in SEG.items()]
     bind = "".join(f"    {name} = prm[{idx}]\n" for name, idx in lay.prm.items())
-
-    # ---- pair forces -----------------------------------------------------------
-    pair = ""
-    if has_contact:
-        vt_src = (
-            "vt = dvx * tx + dvy * ty - (r[i] * w[i] + r[j] * w[j])\n" if needs_vt_pair else ""
-        )
-        apart = _slot(effects, scene, "pair_apart", 4)
-        else_src = "else:\n" + apart if apart else ""
-        pair = (
-            "for i in range(n):\n"
-            "    xi_ = x[i]\n    yi_ = y[i]\n    ri_ = r[i]\n"
-            "    for k in range(nl_start[i], nl_start[i + 1]):\n"
-            "        j = nl_j[k]\n"
-            "        dx = xi_ - x[j]\n        dy = yi_ - y[j]\n"
-            "        dsq = dx * dx + dy * dy\n"
-            "        rs = ri_ + r[j]\n"
-            "        if dsq < rs * rs:\n"
-            "            dist = np.sqrt(dsq)\n"
-            "            delta = rs - dist\n"
-            "            if delta > max_overlap_frac * min(ri_, r[j]):\n"
-            "                status[ST_CODE] = STATUS_OVERLAP\n"
-            "                status[ST_STEP] = step\n"
-            "                status[ST_PART] = i\n"
-            "            nx = dx / dist\n            ny = dy / dist\n"
-            "            tx = -ny\n            ty = nx\n"
-            "            dvx = vx[i] - vx[j]\n            dvy = vy[i] - vy[j]\n"
-            "            ddot = -(dvx * nx + dvy * ny)\n"
-            "            meff = m[i] * m[j] / (m[i] + m[j])\n"
-            + _indent(vt_src, 12)
-            + "            fn = 0.0\n            ft = 0.0\n"
-            + _slot(effects, scene, "pair", 12)
-            + "            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
-            "            fx[i] += fxp\n            fy[i] += fyp\n"
-            "            fx[j] -= fxp\n            fy[j] -= fyp\n"
-            "            tq[i] -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
-            + _slot(effects, scene, "pair_after", 12)
-            + _indent(else_src, 8)
-        )
-
-    # ---- terrain forces --------------------------------------------------------
-    wall = ""
-    if has_terrain:
-        vt_src = "vt = dvx * tx + dvy * ty - r[i] * w[i]\n" if needs_vt_wall else ""
-        apart = _slot(effects, scene, "wall_apart", 4)
-        else_src = "else:\n" + apart if apart else ""
-        wall = (
-            "for i in range(n):\n"
-            "    px_ = x[i] - tux\n    py_ = y[i] - tuy\n"
-            "    for kk in range(wl_start[i], wl_start[i + 1]):\n"
-            "        s = wl_seg[kk]\n"
-            "        ex = px_ - seg[s, SEG_x0]\n        ey = py_ - seg[s, SEG_y0]\n"
-            "        lam = ex * seg[s, SEG_ux] + ey * seg[s, SEG_uy]\n"
-            "        L = seg[s, SEG_length]\n"
-            "        use = True\n"
-            "        if lam <= 0.0:\n"
-            "            use = seg[s, SEG_prev] < 0.0\n"
-            "            lam = 0.0\n"
-            "        elif lam >= L:\n"
-            "            nxt = int(seg[s, SEG_next])\n"
-            "            if nxt >= 0:\n"
-            "                lam2 = (px_ - seg[nxt, SEG_x0]) * seg[nxt, SEG_ux] + (py_ - seg[nxt, SEG_y0]) * seg[nxt, SEG_uy]\n"
-            "                use = lam2 <= 0.0\n"
-            "            lam = L\n"
-            "        cx = seg[s, SEG_x0] + lam * seg[s, SEG_ux]\n"
-            "        cy = seg[s, SEG_y0] + lam * seg[s, SEG_uy]\n"
-            "        dx = px_ - cx\n        dy = py_ - cy\n"
-            "        dsq = dx * dx + dy * dy\n"
-            "        if use and dsq < r[i] * r[i] and dsq > 0.0:\n"
-            "            dist = np.sqrt(dsq)\n"
-            "            delta = r[i] - dist\n"
-            "            if delta > max_overlap_frac * r[i]:\n"
-            "                status[ST_CODE] = STATUS_OVERLAP\n"
-            "                status[ST_STEP] = step\n"
-            "                status[ST_PART] = i\n"
-            "            nx = dx / dist\n            ny = dy / dist\n"
-            "            tx = -ny\n            ty = nx\n"
-            "            dvx = vx[i] - tvx\n            dvy = vy[i] - tvy\n"
-            "            ddot = -(dvx * nx + dvy * ny)\n"
-            + _indent(vt_src, 12)
-            + "            fn = 0.0\n            ft = 0.0\n"
-            + _slot(effects, scene, "wall", 12)
-            + "            fxw = fn * nx + ft * tx\n            fyw = fn * ny + ft * ty\n"
-            "            fx[i] += fxw\n            fy[i] += fyw\n"
-            "            tq[i] -= r[i] * ft\n"
-            + ("            acc[ACC_w_ext] += (fxw * tvx + fyw * tvy) * dt\n" if moving else "")
-            + _slot(effects, scene, "wall_after", 12)
-            + "            if seg[s, SEG_tag] == 1.0 and status[ST_FIRST_FLOOR_STEP] < 0:\n"
-            "                status[ST_FIRST_FLOOR_STEP] = step\n"
-            "                fpx = 0.0\n                fpy = 0.0\n"
-            "                for q in range(n):\n"
-            "                    fpx += m[q] * vx[q]\n                    fpy += m[q] * vy[q]\n"
-            "                acc[ACC_first_floor_px] = fpx\n"
-            "                acc[ACC_first_floor_py] = fpy\n"
-            "                acc[ACC_first_floor_t] = t\n"
-            + _indent(else_src, 8)
-        )
-
     terrain_motion = _slot(effects, scene, "terrain_motion", 4)
     if not terrain_motion:
         terrain_motion = "    tux = 0.0\n    tuy = 0.0\n    tvx = 0.0\n    tvy = 0.0\n"
     imports = "".join(sorted({e.code(scene).get("imports", "") for e in effects}))
+    per_i = _particle_forces(effects, scene, lay, moving)
+    pair = _pair_loop(effects, scene, lay)
+    step_begin = _slot(effects, scene, "step_begin", 4)
+    post = _slot(effects, scene, "post", 4)
+    terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
 
-    src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names))}. Do not edit."""
+    src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names)) or "(none)"}. Do not edit."""
 import numpy as np
 from numba import njit
 from dem.neighbours import build_pair_list, build_wall_list, transfer_history
@@ -245,34 +254,53 @@ STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
 
 
 @njit(cache=True)
+def record_floor_contact(m, vx, vy, acc, t):
+    fpx = 0.0
+    fpy = 0.0
+    for q in range(m.shape[0]):
+        fpx += m[q] * vx[q]
+        fpy += m[q] * vy[q]
+    acc[ACC_first_floor_px] = fpx
+    acc[ACC_first_floor_py] = fpy
+    acc[ACC_first_floor_t] = t
+
+
+@njit(cache=True)
+def terrain_offset(t, shake):
+{terrain_offset}
+
+@njit(cache=True)
 def compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
                    nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi,
                    acc, prm, status, shake, max_overlap_frac):
-{bind}    for i in range(n):
-        fx[i] = 0.0
-        fy[i] = 0.0
-        tq[i] = 0.0
-{_slot(effects, scene, "reset", 8)}{terrain_motion}{_slot(effects, scene, "body", 4)}{_indent(pair, 4)}{_indent(wall, 4)}{_slot(effects, scene, "post", 4)}    return tux, tuy
+    """One complete force evaluation at the current positions and velocities."""
+{bind}{terrain_motion}{step_begin}    for i in range(n):
+{_indent(per_i, 8)}{_indent(pair, 4)}{post}    return 0
 
 
 @njit(cache=True)
 def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I, mobile, pf,
             nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, skin,
             seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac):
-    n = x.shape[0]
+{bind}    n = x.shape[0]
     half = 0.5 * dt
-    lim = 0.25 * skin * skin
+    lim = 0.5 * skin
     for it in range(n_steps):
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
-        dmax = 0.0
+        kick = half if it == 0 else dt
+{_indent(terrain_motion, 8)}        dmax = 0.0
         for i in range(n):
-            if mobile[i]:
-                vx[i] += half * fx[i] * inv_m[i]
-                vy[i] += half * fy[i] * inv_m[i]
-                w[i] += half * tq[i] * inv_I[i]
-                x[i] += dt * vx[i]
-                y[i] += dt * vy[i]
+            vx[i] += kick * fx[i] * inv_m[i]
+            vy[i] += kick * fy[i] * inv_m[i]
+            w[i] += kick * tq[i] * inv_I[i]
+            x[i] += dt * vx[i]
+            y[i] += dt * vy[i]
+            if not (np.isfinite(x[i]) and np.isfinite(y[i]) and np.isfinite(vx[i]) and np.isfinite(vy[i])):
+                if status[ST_CODE] == STATUS_OK:
+                    status[ST_CODE] = STATUS_NAN
+                    status[ST_STEP] = step
+                    status[ST_PART] = i
             ddx = x[i] - ref_x[i]
             ddy = y[i] - ref_y[i]
             dd = ddx * ddx + ddy * ddy
@@ -280,8 +308,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
                 dmax = dd
         # terrain displacement since the last build counts toward the skin
         tdx, tdy = terrain_offset(t, shake)
-        dterr = np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2)
-        if (np.sqrt(dmax) + dterr) ** 2 > lim:
+        if np.sqrt(dmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
             new_start, new_j = build_pair_list(x, y, r, skin)
             nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
             nl_start = new_start
@@ -296,34 +323,16 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
             ref_t[0] = tdx
             ref_t[1] = tdy
             status[ST_REBUILDS] += 1
-        compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
-                       nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi,
-                       acc, prm, status, shake, max_overlap_frac)
-        bad = False
-        for i in range(n):
-            if mobile[i]:
-                vx[i] += half * fx[i] * inv_m[i]
-                vy[i] += half * fy[i] * inv_m[i]
-                w[i] += half * tq[i] * inv_I[i]
-            else:
-                vx[i] = 0.0
-                vy[i] = 0.0
-                w[i] = 0.0
-            if not (np.isfinite(x[i]) and np.isfinite(vx[i]) and np.isfinite(y[i]) and np.isfinite(vy[i])):
-                if not bad:
-                    status[ST_CODE] = STATUS_NAN
-                    status[ST_STEP] = step
-                    status[ST_PART] = i
-                bad = True
-        status[ST_STEPS_DONE] = it + 1
+{_indent(step_begin, 8)}        for i in range(n):
+{_indent(per_i, 12)}{_indent(pair, 8)}{post}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
+    for i in range(n):
+        vx[i] += half * fx[i] * inv_m[i]
+        vy[i] += half * fy[i] * inv_m[i]
+        w[i] += half * tq[i] * inv_I[i]
     return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
 
-
-@njit(cache=True)
-def terrain_offset(t, shake):
-{_slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0" + chr(10)}
 
 @njit(cache=True)
 def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi, prm, shake, t):

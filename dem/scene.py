@@ -574,7 +574,7 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
     elif gen == "burst":
         t = _take(table, {"generator": "burst", "n_particles": ..., "radius": ...,
                           "density": ..., "ejection_speed": ..., "mass_speed": 0.0,
-                          "directions": "even"}, where)
+                          "directions": "even", "placement": "corner"}, where)
         n = _int(f"{where}.n_particles", t["n_particles"], 1, 10**8)
         r0 = _num(f"{where}.radius", t["radius"], POS)
         beta = _slope_of(terrain, raw, where)
@@ -582,8 +582,11 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         u_mass = _num(f"{where}.mass_speed", t["mass_speed"], Param("m/s", "", lo=0.0))
         if t["directions"] not in ("even", "random"):
             raise SceneError(f"{where}.directions = {t['directions']!r}: valid values: even, random")
+        if t["placement"] not in ("corner", "sectors"):
+            raise SceneError(f"{where}.placement = {t['placement']!r}: valid values: corner, sectors")
         ux = u_mass * math.cos(math.radians(beta))
-        x, y, vx, vy = burst_at_kink(n, r0, beta, vej, (ux, 0.0), t["directions"], rng)
+        x, y, vx, vy = burst_at_kink(n, r0, beta, vej, (ux, 0.0), t["directions"], rng,
+                                     t["placement"])
         r = np.full(n, r0)
         w = np.zeros(n)
         rho = np.full(n, _num(f"{where}.density", t["density"], dens))

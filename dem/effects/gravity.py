@@ -27,4 +27,4 @@ class Gravity(Effect):
     doc: ClassVar[str] = "Uniform gravity along -y; potential energy sum(m g y)."
 
     def code(self, scene: Any) -> dict[str, str]:
-        return {"body": "for i in range(n):\n    fy[i] -= m[i] * P_gravity_g\n"}
+        return {"body_i": "fy[i] -= m[i] * P_gravity_g\n"}

@@ -73,7 +73,7 @@ class Terrain(Effect):
     def code(self, scene: Any) -> dict[str, str]:
         fric = self.has_friction(scene)
         out = {
-            "body": "acc[ACC_wall_fx] = 0.0\nacc[ACC_wall_fy] = 0.0\n",
+            "step_begin": "acc[ACC_wall_fx] = 0.0\nacc[ACC_wall_fy] = 0.0\n",
             "wall_after": "acc[ACC_wall_fx] += fxw\nacc[ACC_wall_fy] += fyw\n",
             "wall": (
                 "kw = seg[s, SEG_kn]\n"
