@@ -52,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("dir")
     s.add_argument("--quiet", action="store_true")
     sub.add_parser("scenes", help="list the shipped scenes")
-    from dem.lammps_export import add_cli as _add_lammps
+    from dem.lammps.cli import add_cli as _add_lammps
 
     _add_lammps(sub)
     return p

@@ -35,6 +35,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import os
+import re
 import sys
 import textwrap
 from dataclasses import dataclass
@@ -117,6 +118,24 @@ def _slot(effects: list[Any], scene: Any, slot: str, depth: int) -> str:
     return "".join(parts)
 
 
+_ACC_INC = re.compile(r"acc\[ACC_(\w+)\] \+=")
+
+
+def _localise(src: str) -> str:
+    """Wrap a loop so that ``acc[ACC_x] += ...`` accumulates in a local scalar.
+
+    Array elements written in a hot loop are reloaded and stored at every iteration
+    (the compiler cannot rule out aliasing); a local scalar stays in a register.
+    """
+    names = sorted(set(_ACC_INC.findall(src)))
+    if not names:
+        return src
+    body = _ACC_INC.sub(lambda mt: f"la_{mt.group(1)} +=", src)
+    head = "".join(f"la_{k} = 0.0\n" for k in names)
+    tail = "".join(f"acc[ACC_{k}] += la_{k}\n" for k in names)
+    return head + body + tail
+
+
 def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
     """Source of the loop over the half pair list (all disk–disk contact effects)."""
     if "contact" not in {e.name for e in effects}:
@@ -127,6 +146,7 @@ def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
     return (
         "for i in range(n):\n"
         "    xi_ = x[i]\n    yi_ = y[i]\n    ri_ = r[i]\n"
+        "    fxi = 0.0\n    fyi = 0.0\n    tqi = 0.0\n"
         "    for k in range(nl_start[i], nl_start[i + 1]):\n"
         "        j = nl_j[k]\n"
         "        dx = xi_ - x[j]\n        dy = yi_ - y[j]\n"
@@ -149,18 +169,20 @@ def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
         + "            fn = 0.0\n            ft = 0.0\n"
         + _slot(effects, scene, "pair", 12)
         + "            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
-        "            fx[i] += fxp\n            fy[i] += fyp\n"
+        "            fxi += fxp\n            fyi += fyp\n"
         "            fx[j] -= fxp\n            fy[j] -= fyp\n"
-        + ("            tq[i] -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
+        + ("            tqi -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
            if lay.pair_friction else "")
         + _slot(effects, scene, "pair_after", 12)
         + _indent(else_src, 8)
+        + "    fx[i] += fxi\n    fy[i] += fyi\n"
+        + ("    tq[i] += tqi\n" if lay.pair_friction else "")
     )
 
 
 def _particle_forces(effects: list[Any], scene: Any, lay: KernelLayout, moving: bool) -> str:
     """Per-disk part of a force evaluation for disk ``i``: reset, body forces, terrain."""
-    src = "fx[i] = 0.0\nfy[i] = 0.0\ntq[i] = 0.0\n"
+    src = "fx[i] = 0.0\nfy[i] = 0.0\n" + ("tq[i] = 0.0\n" if lay.pair_friction or lay.wall_friction else "")
     src += _slot(effects, scene, "reset", 0) + _slot(effects, scene, "body_i", 0)
     if "terrain" not in {e.name for e in effects}:
         return src
@@ -237,8 +259,10 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     if not terrain_motion:
         terrain_motion = "    tux = 0.0\n    tuy = 0.0\n    tvx = 0.0\n    tvy = 0.0\n"
     imports = "".join(sorted({e.code(scene).get("imports", "") for e in effects}))
+    rotates = lay.pair_friction or lay.wall_friction  # else no torque acts: w is constant
     per_i = _particle_forces(effects, scene, lay, moving)
-    pair = _pair_loop(effects, scene, lay)
+    pair = _localise(_pair_loop(effects, scene, lay))
+    disk_loop = _localise("for i in range(n):\n" + _indent(per_i, 4))
     step_begin = _slot(effects, scene, "step_begin", 4)
     post = _slot(effects, scene, "post", 4)
     terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
@@ -274,8 +298,7 @@ def compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
                    nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi,
                    acc, prm, status, shake, max_overlap_frac):
     """One complete force evaluation at the current positions and velocities."""
-{bind}{terrain_motion}{step_begin}    for i in range(n):
-{_indent(per_i, 8)}{_indent(pair, 4)}{post}    return 0
+{bind}{terrain_motion}{step_begin}{_indent(disk_loop, 4)}{_indent(pair, 4)}{post}    return 0
 
 
 @njit(cache=True)
@@ -293,10 +316,9 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
         for i in range(n):
             vx[i] += kick * fx[i] * inv_m[i]
             vy[i] += kick * fy[i] * inv_m[i]
-            w[i] += kick * tq[i] * inv_I[i]
-            x[i] += dt * vx[i]
+{"            w[i] += kick * tq[i] * inv_I[i]" + chr(10) if rotates else ""}            x[i] += dt * vx[i]
             y[i] += dt * vy[i]
-            if not (np.isfinite(x[i]) and np.isfinite(y[i]) and np.isfinite(vx[i]) and np.isfinite(vy[i])):
+            if not np.isfinite(x[i] + y[i] + vx[i] + vy[i]):
                 if status[ST_CODE] == STATUS_OK:
                     status[ST_CODE] = STATUS_NAN
                     status[ST_STEP] = step
@@ -323,15 +345,13 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
             ref_t[0] = tdx
             ref_t[1] = tdy
             status[ST_REBUILDS] += 1
-{_indent(step_begin, 8)}        for i in range(n):
-{_indent(per_i, 12)}{_indent(pair, 8)}{post}        status[ST_STEPS_DONE] = it + 1
+{_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{post}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
     for i in range(n):
         vx[i] += half * fx[i] * inv_m[i]
         vy[i] += half * fy[i] * inv_m[i]
-        w[i] += half * tq[i] * inv_I[i]
-    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
+{"        w[i] += half * tq[i] * inv_I[i]" + chr(10) if rotates else ""}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
 
 
 @njit(cache=True)

@@ -108,8 +108,10 @@ class Result:
 
         p_h0 is the horizontal momentum of all mobile disks at the step of the first
         floor contact (recorded exactly by the kernel), p_peak the largest sampled
-        horizontal momentum after it.  Returns ``inf`` when p_h0 = 0 and the peak is
-        positive (vertical slope).
+        horizontal momentum after it.  Returns ``inf`` when p_h0 vanishes — |p_h0| below
+        1e-9 of the total momentum |p| at that step, i.e. rounding on a vertical slope —
+        and the peak is positive.  For a long mass this measure also contains the
+        acceleration of the part still on the slope after the first contact.
 
         Examples
         --------
@@ -124,8 +126,8 @@ class Result:
         after = px[t >= ev["t"]]
         peak = float(after.max()) if after.size else p0
         peak = max(peak, p0)
-        if p0 == 0.0:
-            return math.inf if peak > 0 else 0.0
+        if abs(p0) <= 1e-9 * math.hypot(p0, ev["py"]):
+            return math.inf if peak > abs(p0) else 0.0
         return (peak - p0) / abs(p0)
 
     def stress_peak_x(self) -> float:

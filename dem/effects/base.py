@@ -128,7 +128,7 @@ class Effect:
     @classmethod
     def from_table(cls, table: dict[str, Any]) -> Effect:
         """Validate a scene's ``[effects.<name>]`` table and build the effect."""
-        table = dict(table)
+        table = cls.preprocess(dict(table))
         values: dict[str, float] = {}
         options: dict[str, Any] = {}
         for key in list(table):
@@ -155,6 +155,11 @@ class Effect:
         eff.validate_options()
         return eff
 
+    @classmethod
+    def preprocess(cls, table: dict[str, Any]) -> dict[str, Any]:
+        """Rewrite alternative spellings of parameters (override in subclasses)."""
+        return table
+
     def validate_options(self) -> None:
         """Check non-numeric options (override in subclasses)."""
 
@@ -176,3 +181,20 @@ class Effect:
     def kernel_params(self, scene: Any) -> dict[str, float]:
         """Scalars bound as ``P_<effect>_<key>`` in the generated kernel."""
         return dict(self.values)
+
+
+def restitution_from_damping_key(effect: str, table: dict[str, Any]) -> dict[str, Any]:
+    """Accept ``damping_ratio`` ζ ≥ 0 instead of ``restitution`` (for matching codes that
+    specify the dashpot directly); stores the restitution the clamped law gives."""
+    if "damping_ratio" not in table:
+        return table
+    from dem.laws import restitution
+
+    if "restitution" in table:
+        raise SceneError(
+            f"effects.{effect}: give restitution or damping_ratio, not both"
+        )
+    z = Param("-", "normal damping ratio", lo=0.0).check(
+        f"effects.{effect}.damping_ratio", table.pop("damping_ratio"))
+    table["restitution"] = restitution(z)
+    return table

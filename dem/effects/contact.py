@@ -12,7 +12,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from dem.effects.base import Effect, Param
+from dem.effects.base import Effect, Param, restitution_from_damping_key
 from dem.laws import contact_time, damping_ratio
 
 
@@ -38,6 +38,10 @@ class Contact(Effect):
     provides: ClassVar[tuple[str, ...]] = ("force", "series:elastic", "series:dissipated")
     accumulators: ClassVar[tuple[str, ...]] = ("e_damp",)
     doc: ClassVar[str] = __doc__ or ""
+
+    @classmethod
+    def preprocess(cls, table: dict[str, Any]) -> dict[str, Any]:
+        return restitution_from_damping_key("contact", table)
 
     def kernel_params(self, scene: Any) -> dict[str, float]:
         return {"kn": self.values["stiffness"], "zeta": damping_ratio(self.values["restitution"])}

@@ -17,7 +17,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from dem.effects.base import Effect, Param
+from dem.effects.base import Effect, Param, restitution_from_damping_key
 from dem.kernel import SEG
 from dem.laws import contact_time
 
@@ -54,6 +54,10 @@ class Terrain(Effect):
     def has_friction(self, scene: Any) -> bool:
         seg = scene.segment_table()
         return bool(np.any(seg[:, SEG["mu"]] > 0.0))
+
+    @classmethod
+    def preprocess(cls, table: dict[str, Any]) -> dict[str, Any]:
+        return restitution_from_damping_key("terrain", table)
 
     def kernel_params(self, scene: Any) -> dict[str, float]:
         return {}

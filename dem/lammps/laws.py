@@ -214,8 +214,9 @@ def _clamped_exponent(z: np.ndarray) -> np.ndarray:
     g[under] = 2.0 * z[under] / np.sinc(phi / np.pi)
     over = ~under
     psi = np.arccosh(z[over])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ratio = np.where(psi > 1e-8, psi / np.sinh(np.where(psi > 1e-8, psi, 1.0)), 1.0)
+    # psi / sinh(psi), overflow-free for large psi and exact (1) at psi -> 0
+    safe = np.where(psi > 1e-8, psi, 1.0)
+    ratio = np.where(psi > 1e-8, 2.0 * safe * np.exp(-safe) / -np.expm1(-2.0 * safe), 1.0)
     g[over] = 2.0 * z[over] * ratio
     return g
 
@@ -421,21 +422,33 @@ def effective_mass(mass_i: ArrayLike, mass_j: ArrayLike | None = None) -> float 
     return _out(m)
 
 
-def damping_coefficient_from_restitution(
-    restitution: ArrayLike, stiffness: ArrayLike, effective_mass: ArrayLike
-) -> float | np.ndarray:
-    """rockboost's normal dashpot ``c_n = 2 ζ(e) sqrt(m* k_n)`` (MODEL.md §7), mass/time.
+def _zeta_of(restitution: ArrayLike, clamp: bool) -> np.ndarray:
+    if clamp:
+        return np.asarray(damping_ratio_for_clamped_restitution(restitution))
+    return np.asarray(damping_ratio_from_restitution(restitution))
 
-    This is also LAMMPS ``pair granular ... damping velocity``'s ``η_n0``.
+
+def damping_coefficient_from_restitution(
+    restitution: ArrayLike, stiffness: ArrayLike, effective_mass: ArrayLike, *,
+    clamp: bool = False,
+) -> float | np.ndarray:
+    """Normal dashpot ``c_n = 2 ζ sqrt(m* k_n)`` for a restitution e, mass/time.
+
+    ``ζ = ζ(e) = −ln e / sqrt(π² + ln² e)`` (MODEL.md §7, e is the unclamped law's) or,
+    with ``clamp=True``, :func:`damping_ratio_for_clamped_restitution` (e is what the
+    clamped contact rebounds with -- rockboost's ``dem.laws`` convention).  This is also
+    LAMMPS ``pair granular ... damping velocity``'s ``η_n0``.
 
     Parameters
     ----------
     restitution : array_like
-        Restitution e in (0, 1] (unclamped convention).
+        Restitution e in (0, 1].
     stiffness : array_like
         Normal stiffness k_n, force/distance, > 0.
     effective_mass : array_like
         m* (see :func:`effective_mass`), > 0.
+    clamp : bool, optional
+        Whether e is the restitution of a contact clamped at F_n >= 0.
 
     Returns
     -------
@@ -451,15 +464,18 @@ def damping_coefficient_from_restitution(
     --------
     >>> round(damping_coefficient_from_restitution(0.5, 1.0e5, 0.5), 3)
     96.354
+    >>> round(damping_coefficient_from_restitution(0.5, 1.0e5, 0.5, clamp=True), 3)
+    114.163
     """
-    zeta = np.asarray(damping_ratio_from_restitution(restitution))
+    zeta = _zeta_of(restitution, clamp)
     k = _positive("stiffness", stiffness)
     m = _positive("effective_mass", effective_mass)
     return _out(2.0 * zeta * np.sqrt(m * k))
 
 
 def gamma_n_from_restitution(
-    restitution: ArrayLike, stiffness: ArrayLike, effective_mass: ArrayLike
+    restitution: ArrayLike, stiffness: ArrayLike, effective_mass: ArrayLike, *,
+    clamp: bool = False,
 ) -> float | np.ndarray:
     """LAMMPS ``gran/hooke[/history]`` / ``wall/gran hooke`` ``gamma_n`` for a restitution e.
 
@@ -468,7 +484,9 @@ def gamma_n_from_restitution(
     global number in ``gran/hooke``: it reproduces e only for the ``m_eff`` it was computed
     for (pairs of equal masses m: ``m_eff = m/2``; walls: ``m_eff = m``).  The restitution
     is reproduced by LAMMPS's default, unclamped force; with ``limit_damping`` the contact
-    rebounds with :func:`restitution_with_clamp` of the same ζ.
+    rebounds with :func:`restitution_with_clamp` of the same ζ.  ``clamp=True`` treats e as
+    the clamped contact's restitution (rockboost's ``dem.laws``): ζ from
+    :func:`damping_ratio_for_clamped_restitution`, to be run with ``limit_damping``.
 
     Parameters
     ----------
@@ -478,6 +496,8 @@ def gamma_n_from_restitution(
         ``Kn``, force/distance, > 0.
     effective_mass : array_like
         ``m_eff``, > 0 (see :func:`effective_mass`).
+    clamp : bool, optional
+        Whether e is the restitution of a contact clamped at F_n >= 0.
 
     Returns
     -------
@@ -495,8 +515,10 @@ def gamma_n_from_restitution(
     192.7077
     >>> gamma_n_from_restitution([0.5, 0.9], 1.0e5, 1.0).round(3).tolist()
     [136.265, 21.199]
+    >>> round(gamma_n_from_restitution(0.5, 1.0e5, 0.5, clamp=True), 4)  # with limit_damping
+    228.3255
     """
-    zeta = np.asarray(damping_ratio_from_restitution(restitution))
+    zeta = _zeta_of(restitution, clamp)
     k = _positive("stiffness", stiffness)
     m = _positive("effective_mass", effective_mass)
     return _out(2.0 * zeta * np.sqrt(k / m))
@@ -559,10 +581,12 @@ def contact_time(
     """Duration of a linear spring-dashpot contact, ``t_c = π / sqrt(k/m* − (c/2m*)²)``.
 
     ``c = 2 ζ(e) sqrt(m* k)`` as in MODEL.md §7, so ``t_c = π / (ω0 sqrt(1 − ζ²))`` with
-    ``ω0 = sqrt(k/m*)``: the time for the overlap to return to zero (unclamped force).
-    With ``clamp=True`` the time until the clamped force returns to zero,
-    :func:`clamped_contact_duration` ``/ ω0`` (shorter).  (``boost.materials.contact_time``
-    is the analytics package's version; ``dem`` does not import ``boost``.)
+    ``ω0 = sqrt(k/m*)``: the time for the overlap to return to zero (unclamped force, e the
+    unclamped law's restitution).  With ``clamp=True``, e is the restitution of a contact
+    clamped at F_n >= 0 (ζ from :func:`damping_ratio_for_clamped_restitution`, as
+    ``dem.laws``) and the result is the time until the clamped force returns to zero,
+    :func:`clamped_contact_duration` ``/ ω0``.  (``boost.materials.contact_time`` is the
+    analytics package's unclamped version; ``dem`` does not import ``boost``.)
 
     Parameters
     ----------
@@ -573,7 +597,7 @@ def contact_time(
     restitution : array_like
         e in (0, 1], through which the dashpot was set.
     clamp : bool, optional
-        Contact ends when the clamped force vanishes.
+        e is a clamped contact's restitution; the contact ends when the force vanishes.
 
     Returns
     -------
@@ -592,11 +616,11 @@ def contact_time(
     >>> round(contact_time(1.0e5, 0.5, 0.5), 8)
     0.00719377
     >>> round(contact_time(1.0e5, 0.5, 0.5, clamp=True), 8)
-    0.00619926
+    0.00607157
     """
     k = _positive("stiffness", stiffness)
     m = _positive("effective_mass", effective_mass)
-    zeta = np.asarray(damping_ratio_from_restitution(restitution))
+    zeta = _zeta_of(restitution, clamp)
     omega0 = np.sqrt(k / m)
     if clamp:
         return _out(np.asarray(clamped_contact_duration(zeta)) / omega0)
@@ -730,6 +754,8 @@ def granular_damping_coefficient(
     restitution: ArrayLike,
     stiffness: ArrayLike,
     effective_mass: ArrayLike | None = None,
+    *,
+    clamp: bool = False,
 ) -> float | np.ndarray:
     """``η_n0`` for ``pair_coeff ... hooke k_n η_n0 ... damping MODEL`` (``pair_style granular``).
 
@@ -738,6 +764,12 @@ def granular_damping_coefficient(
     ``coeff_restitution``: ``η_n0 = e`` (LAMMPS newer than 29 Sep 2021; ``m_eff`` is taken
     per contact, so ``effective_mass`` is not needed).  ``viscoelastic`` (LAMMPS's default)
     and ``tsuji`` are not linear dashpots and are refused.
+
+    ``clamp=True``: e is the restitution of the clamped contact (run LAMMPS with
+    ``limit_damping``).  For ``coeff_restitution`` LAMMPS converts e with the unclamped
+    formula, so the value returned is the *unclamped-equivalent* restitution
+    ``exp(−ζ_c π / sqrt(1 − ζ_c²))`` of the clamped law's ζ_c (refused when ζ_c >= 1,
+    i.e. e < exp(−2), which LAMMPS's formula cannot express).
 
     Parameters
     ----------
@@ -749,6 +781,8 @@ def granular_damping_coefficient(
         k_n, > 0.
     effective_mass : array_like or None
         m*, > 0; required for ``velocity`` and ``mass_velocity``.
+    clamp : bool, optional
+        Whether e is the restitution of a contact clamped at F_n >= 0.
 
     Returns
     -------
@@ -766,17 +800,26 @@ def granular_damping_coefficient(
     192.7077
     >>> granular_damping_coefficient("coeff_restitution", 0.5, 1.0e5)
     0.5
+    >>> round(granular_damping_coefficient("coeff_restitution", 0.5, 1.0e5, clamp=True), 6)
+    0.436288
     """
     if damping == "coeff_restitution":
         e = _restitution(restitution)
         _positive("stiffness", stiffness)
-        return _out(e)
+        if not clamp:
+            return _out(e)
+        zc = np.asarray(damping_ratio_for_clamped_restitution(e))
+        _check("restitution", e, zc < 1.0,
+               "> exp(-2) for coeff_restitution with clamp=True (LAMMPS's formula has no "
+               "rebound for an overdamped contact); use mass_velocity")
+        return restitution_from_damping_ratio(zc)
     if damping in ("velocity", "mass_velocity"):
         if effective_mass is None:
             raise ValueError(f"effective_mass is required for damping {damping!r}")
         if damping == "velocity":
-            return damping_coefficient_from_restitution(restitution, stiffness, effective_mass)
-        return gamma_n_from_restitution(restitution, stiffness, effective_mass)
+            return damping_coefficient_from_restitution(
+                restitution, stiffness, effective_mass, clamp=clamp)
+        return gamma_n_from_restitution(restitution, stiffness, effective_mass, clamp=clamp)
     if damping in ("viscoelastic", "tsuji"):
         raise ValueError(
             f"damping {damping!r} is not a linear dashpot (viscoelastic scales with the contact "
@@ -805,6 +848,8 @@ def granular_hooke_pair_coeff(
     ``hooke k_n η_n0 tangential linear_history k_t x_γ,t μ damping MODEL [limit_damping]``
     (``linear_nohistory x_γ,t μ`` with ``history=False``).  ``kt=None`` uses ``2/7 k_n``
     (gran/hooke's default); ``x_γ,t = 0.5`` matches gran/hooke's ``gamma_t = NULL``.
+    With ``limit_damping`` (the default) ``restitution`` is the clamped contact's, as in
+    rockboost, and the damping is set so that LAMMPS's clamped contact rebounds with it.
 
     Parameters
     ----------
@@ -839,10 +884,12 @@ def granular_hooke_pair_coeff(
 
     Examples
     --------
-    >>> granular_hooke_pair_coeff(1.0e5, 0.5, 0.5, damping="coeff_restitution")
-    'hooke 100000.0 0.5 tangential linear_history 28571.428571428572 0.5 0.5 damping coeff_restitution limit_damping'
+    >>> granular_hooke_pair_coeff(1.0e5, 0.5, 0.5, damping="coeff_restitution",
+    ...                           limit_damping=False)
+    'hooke 100000.0 0.5 tangential linear_history 28571.428571428572 0.5 0.5 damping coeff_restitution'
     """
-    eta = granular_damping_coefficient(damping, restitution, kn, effective_mass)
+    eta = granular_damping_coefficient(damping, restitution, kn, effective_mass,
+                                       clamp=limit_damping)
     _nonnegative("xmu", xmu)
     _nonnegative("x_gamma_t", x_gamma_t)
     k_t = float(kn) * 2.0 / 7.0 if kt is None else float(_nonnegative("kt", kt))

@@ -1,0 +1,212 @@
+"""What an absent effect costs: generated kernel vs a hand-written one, same run.
+
+The scene is S1 (``s1_kink``) with ``friction`` and ``stress_proxy`` removed and a
+frictionless terrain, i.e. gravity + disk contact + terrain contact.  Three kernels
+advance identical copies of its state, interleaved, best of ``--repeats``:
+
+* **generated** — what ``dem`` builds for that scene (friction and the stress proxy
+  are not declared, so no line of theirs is generated);
+* **hand** — a kernel written by hand below for exactly gravity + normal contact
+  (clamped spring–dashpot with its dissipation) + terrain normal contact, in which
+  friction and the stress proxy were never written;
+* **declared** — the generated kernel of the same scene with ``friction`` (μ = 0) and
+  ``stress_proxy`` declared, to show what present-but-idle terms would cost.
+
+The ratio generated/hand is the cost of absent terms (target ≤ 1.02).  Usage::
+
+    python benchmarks/bench_absent_effects.py [--n 2000] [--steps 3000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+from numba import njit
+
+import dem
+from dem.engine import Engine
+from dem.neighbours import build_pair_list, build_wall_list
+
+
+@njit(cache=True)
+def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, seg, skin,
+                 nl_start, nl_j, wl_start, wl_seg, ref_x, ref_y, acc, status, maxov):
+    """Gravity + clamped linear spring-dashpot (disks and terrain), velocity Verlet,
+    with the engine's services: NaN and overlap guards, shared-vertex rule, first
+    floor contact, total terrain force.  No friction, no stress proxy."""
+    n = x.shape[0]
+    for it in range(n_steps):
+        kick = 0.5 * dt if it == 0 else dt
+        dmax = 0.0
+        for i in range(n):
+            vx[i] += kick * fx[i] * inv_m[i]
+            vy[i] += kick * fy[i] * inv_m[i]
+            x[i] += dt * vx[i]
+            y[i] += dt * vy[i]
+            if not np.isfinite(x[i] + y[i] + vx[i] + vy[i]):
+                status[0] = 1
+            d = (x[i] - ref_x[i]) ** 2 + (y[i] - ref_y[i]) ** 2
+            if d > dmax:
+                dmax = d
+        if np.sqrt(dmax) > 0.5 * skin:
+            nl_start, nl_j = build_pair_list(x, y, r, skin)
+            wl_start, wl_seg = build_wall_list(x, y, r, skin, seg)
+            ref_x[:] = x
+            ref_y[:] = y
+        ew = 0.0
+        wfx = 0.0
+        wfy = 0.0
+        for i in range(n):
+            fx[i] = 0.0
+            fy[i] = -m[i] * g
+            for kk in range(wl_start[i], wl_start[i + 1]):
+                s = wl_seg[kk]
+                ex = x[i] - seg[s, 0]
+                ey = y[i] - seg[s, 1]
+                lam = ex * seg[s, 4] + ey * seg[s, 5]
+                use = True
+                if lam <= 0.0:
+                    use = seg[s, 9] < 0.0
+                    lam = 0.0
+                elif lam >= seg[s, 6]:
+                    q = int(seg[s, 8])
+                    if q >= 0:
+                        use = (x[i] - seg[q, 0]) * seg[q, 4] + (y[i] - seg[q, 1]) * seg[q, 5] <= 0.0
+                    lam = seg[s, 6]
+                dx = ex - lam * seg[s, 4]
+                dy = ey - lam * seg[s, 5]
+                dsq = dx * dx + dy * dy
+                if use and dsq < r[i] * r[i] and dsq > 0.0:
+                    dist = np.sqrt(dsq)
+                    delta = r[i] - dist
+                    if delta > maxov * r[i]:
+                        status[0] = 2
+                    nx = dx / dist
+                    ny = dy / dist
+                    ddot = -(vx[i] * nx + vy[i] * ny)
+                    kw = seg[s, 10]
+                    fn = kw * delta + 2.0 * seg[s, 11] * np.sqrt(m[i] * kw) * ddot
+                    if fn < 0.0:
+                        fn = 0.0
+                    ew += (fn - kw * delta) * ddot * dt
+                    fx[i] += fn * nx
+                    fy[i] += fn * ny
+                    wfx += fn * nx
+                    wfy += fn * ny
+                    if seg[s, 7] == 1.0 and status[4] < 0:
+                        status[4] = it
+        ed = 0.0
+        for i in range(n):
+            fxi = 0.0
+            fyi = 0.0
+            for k in range(nl_start[i], nl_start[i + 1]):
+                j = nl_j[k]
+                dx = x[i] - x[j]
+                dy = y[i] - y[j]
+                dsq = dx * dx + dy * dy
+                rs = r[i] + r[j]
+                if dsq < rs * rs:
+                    dist = np.sqrt(dsq)
+                    delta = rs - dist
+                    if delta > maxov * min(r[i], r[j]):
+                        status[0] = 2
+                    nx = dx / dist
+                    ny = dy / dist
+                    ddot = -((vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny)
+                    meff = m[i] * m[j] / (m[i] + m[j])
+                    fn = kn * delta + 2.0 * zeta * np.sqrt(meff * kn) * ddot
+                    if fn < 0.0:
+                        fn = 0.0
+                    ed += (fn - kn * delta) * ddot * dt
+                    fxi += fn * nx
+                    fyi += fn * ny
+                    fx[j] -= fn * nx
+                    fy[j] -= fn * ny
+            fx[i] += fxi
+            fy[i] += fyi
+        acc[0] += ed
+        acc[1] += ew
+        acc[2] = wfx
+        acc[3] = wfy
+    for i in range(n):
+        vx[i] += 0.5 * dt * fx[i] * inv_m[i]
+        vy[i] += 0.5 * dt * fy[i] * inv_m[i]
+    return nl_start, nl_j, wl_start, wl_seg
+
+
+def _scene(n: int, declared: bool) -> dem.Scene:
+    table = dem.load_scene("s1_kink", n_particles=n).to_dict()
+    eff = table["effects"]
+    eff.pop("stress_proxy")
+    eff.pop("friction")
+    eff["terrain"]["friction"] = 0.0
+    if declared:
+        eff["friction"] = {"mu": 0.0}
+        eff["stress_proxy"] = {}
+    # start just before impact so that contacts are busy: drop from 1 m
+    table["particles"]["mass"]["drop_height"] = 1.0
+    return dem.load_scene(table)
+
+
+def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
+    """Best-of-``repeats`` wall time (s) per kernel for ``steps`` steps of ``n`` disks."""
+    scene = _scene(n, declared=False)
+    gen = Engine(scene)
+    dec = Engine(_scene(n, declared=True))
+    hand = Engine(scene)  # reuse its state arrays and lists
+    st = hand.state
+    kn = scene.effects["contact"].kernel_params(scene)["kn"]
+    zeta = scene.effects["contact"].kernel_params(scene)["zeta"]
+    lists = [st["nl_start"], st["nl_j"], st["wl_start"], st["wl_seg"]]
+    acc = np.zeros(4)
+    status = np.full(8, -1, dtype=np.int64)
+    status[0] = 0
+
+    def hand_step(k: int) -> None:
+        out = hand_advance(k, hand.dt, st["x"], st["y"], st["vx"], st["vy"], st["fx"],
+                           st["fy"], hand.r, hand.m, hand.inv_m, hand.g, kn, zeta, hand.seg,
+                           hand.skin, *lists, st["ref_x"], st["ref_y"], acc, status,
+                           scene.run.max_overlap)
+        lists[:] = list(out)
+
+    # warm up (compile) all three
+    gen.advance(5)
+    dec.advance(5)
+    hand_step(5)
+    best = {"generated": np.inf, "hand": np.inf, "declared": np.inf}
+    for _ in range(repeats):
+        for name, fn in (("generated", gen.advance), ("hand", hand_step),
+                         ("declared", dec.advance)):
+            t0 = time.perf_counter()
+            fn(steps)
+            best[name] = min(best[name], time.perf_counter() - t0)
+    best["n"] = scene.n_particles
+    best["steps"] = steps
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=2000)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--repeats", type=int, default=5)
+    a = ap.parse_args()
+    res = run(a.n, a.steps, a.repeats)
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"{platform.python_implementation()} {platform.python_version()}; "
+          f"N = {res['n']}, {res['steps']} steps, best of {a.repeats}, 1 thread")
+    for k in ("hand", "generated", "declared"):
+        ps = res["n"] * res["steps"] / res[k]
+        print(f"  {k:9s} {res[k]:8.4f} s  {ps:.3e} particle-steps/s  "
+              f"ratio to hand {res[k] / res['hand']:.3f}")
+    print(f"absent friction + stress proxy cost: {res['generated'] / res['hand'] - 1:+.1%} "
+          f"(target <= +2 %); declaring them (mu = 0) costs "
+          f"{res['declared'] / res['generated'] - 1:+.1%}")
+
+
+if __name__ == "__main__":
+    main()

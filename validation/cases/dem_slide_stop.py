@@ -1,0 +1,88 @@
+"""DEM "slide and stop": a block sliding on a flat floor with friction μ stops at U²/(2 μ g).
+
+Scene ``slide_stop`` (dem, issue 3; **assumed** overrides ``speed`` (m/s, initial horizontal
+speed), ``friction`` (floor μ), ``n_particles``; the lead may rename them here).  The runout
+is measured from the guaranteed series alone: the centre-of-mass displacement is
+∫ p_x dt / M with M = p_x(0)/U.  The reference is :func:`boost.sliding_runout`; gravity is read
+from the resolved scene (``[effects.gravity] g``, its magnitude).  *Agrees* when the finest run is
+within :data:`RTOL` (the start/stop transients of the contacts last a few contact times).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+import boost
+from validation.cases._dem import DEM_ENGINE, convergence_order, scene_requirement, scene_value
+from validation.core import Case, Outcome, RunSpec, fmt
+
+NAME = "dem_slide_stop"
+SCENE = "slide_stop"
+SPEED, FRICTION = 5.0, 0.577
+N_PARTICLES = {"fast": (16, 64), "full": (16, 64, 256)}
+RTOL = 0.02
+
+
+def runs(tier: str) -> list[RunSpec]:
+    """One run per block resolution.
+
+    Examples
+    --------
+    >>> [s.overrides["n_particles"] for s in runs("fast")]
+    [16, 64]
+    """
+    return [RunSpec(SCENE, {"speed": SPEED, "friction": FRICTION, "n_particles": n}) for n in N_PARTICLES[tier]]
+
+
+def runout_from_series(series: Mapping[str, np.ndarray], speed: float) -> float:
+    """Centre-of-mass displacement ∫ p_x dt / M with M = p_x(0)/U (m).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 1001)
+    >>> s = {"t": t, "px": 2.0 * np.maximum(1.0 - t, 0.0)}  # M = 2 kg, U = 1 m/s, stops at t = 1 s
+    >>> round(runout_from_series(s, 1.0), 6)
+    0.5
+    """
+    t, px = np.asarray(series["t"], float), np.asarray(series["px"], float)
+    mass = px[0] / speed
+    return float(np.sum(0.5 * (px[1:] + px[:-1]) * np.diff(t)) / mass)
+
+
+def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
+    """Finest-run runout vs U²/(2 μ g), with errors per resolution.
+
+    Examples
+    --------
+    >>> evaluate({}, "fast")  # doctest: +SKIP
+    """
+    specs = runs(tier)
+    gravity = scene_value(SCENE, dict(specs[0].overrides), "gravity")  # the [effects.gravity] table
+    g = float(np.linalg.norm(np.atleast_1d(gravity["g"] if isinstance(gravity, Mapping) else gravity)))
+    ref = float(boost.sliding_runout(SPEED, FRICTION, gravity=g))
+    vals = [runout_from_series(results[s].payload.series, SPEED) for s in specs]
+    errs = [abs(v - ref) / ref for v in vals]
+    return [
+        Outcome(
+            NAME, f"runout at n={N_PARTICLES[tier][-1]} (U={SPEED:g} m/s, mu={FRICTION:g})", vals[-1], ref,
+            "m", "agrees" if errs[-1] <= RTOL else "disagrees",
+            f"rel error {fmt(errs[-1], 3)} vs tol {RTOL:g} (contact start/stop transients); errors "
+            f"{', '.join(fmt(e, 2) for e in errs)}; order {fmt(convergence_order(N_PARTICLES[tier], errs), 2)}",
+        )
+    ]
+
+
+CASES = [
+    Case(
+        name=NAME,
+        claim="A DEM block sliding on a frictional floor stops after U^2/(2 mu g).",
+        compares="DEM vs analytic",
+        evaluate=evaluate,
+        runs=runs,
+        requires=(DEM_ENGINE, scene_requirement(SCENE)),
+        expected_to_agree=True,
+    )
+]

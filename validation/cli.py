@@ -1,0 +1,187 @@
+"""``python -m validation``: run the cases (and their DEM runs), the accuracy-cost study, the report.
+
+Steps: select the cases (tier, ``--case``); check their requirements; collect the runs of
+the runnable cases and of the accuracy-cost studies; execute them with the sweep runner
+(dask LocalCluster by default, cached under ``OUT/.rockboost_cache`` or ``--cache``);
+evaluate each case (never raising: failures are *error* rows); measure the accuracy-cost
+studies; write ``OUT/report.md``, ``OUT/cases.json`` and plots; print the case table.
+
+Exit status: 0 when every row expected to agree agrees and no row is an error, 1 otherwise,
+2 for a usage error (e.g. an unknown ``--case``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from validation.accuracy_cost import STUDIES, CostStudy, StudyResult, run_studies
+from validation.core import (
+    DEFAULT_SEED,
+    Case,
+    Outcome,
+    RunSpec,
+    failing,
+    reset_seed,
+    rows_for_unavailable,
+    run_case,
+    set_seed,
+)
+from validation.registry import all_cases, select
+from validation.report import Report, text_table, write_report
+from validation.sweep import Runner, RunRecord, dem_runner, sweep
+
+__all__ = ["build_parser", "main"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command-line parser.
+
+    Examples
+    --------
+    >>> build_parser().parse_args(["--full", "--case", "closed_forms"]).case
+    ['closed_forms']
+    """
+    p = argparse.ArgumentParser(prog="python -m validation", description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default="validation_out", help="output folder (default validation_out/)")
+    p.add_argument("--full", action="store_true", help="run the study-size tier (default: fast)")
+    p.add_argument("--case", action="append", metavar="NAME",
+                   help="run only this case (name or shell glob; repeatable)")
+    p.add_argument("--list", action="store_true", help="print the case names and exit")
+    p.add_argument("--cache", default=None, help="run cache folder (default OUT/.rockboost_cache)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="dask scheduler address (default: a LocalCluster on this machine)")
+    p.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (1 thread each)")
+    p.add_argument("--no-dask", action="store_true", help="run DEM runs sequentially in-process (debugging)")
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"base random seed (default {DEFAULT_SEED})")
+    p.add_argument("--no-accuracy-cost", action="store_true", help="skip the accuracy-cost study")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no table on stdout")
+    return p
+
+
+def _gather_runs(cases: Sequence[Case], studies: Sequence[CostStudy], tier: str) -> tuple[
+        dict[str, list[RunSpec]], dict[str, str]]:
+    """Runs per case/study name; and the names whose ``runs()`` raised (with the message)."""
+    runs: dict[str, list[RunSpec]] = {}
+    broken: dict[str, str] = {}
+    for item in [*cases, *studies]:
+        if any(r.missing() is not None for r in item.requires):
+            continue
+        try:
+            runs[item.name] = list(item.runs(tier))
+        except Exception as exc:
+            broken[item.name] = f"runs({tier!r}) raised {type(exc).__name__}: {exc}"
+    return runs, broken
+
+
+def main(
+    argv: Sequence[str] | None = None,
+    *,
+    cases: Sequence[Case] | None = None,
+    studies: Sequence[CostStudy] | None = None,
+    runner: Runner | None = None,
+) -> int:
+    """Run the validation job; return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+    cases : sequence of Case, optional
+        Cases to choose from (default: every case of :mod:`validation.cases`).
+    studies : sequence of CostStudy, optional
+        Accuracy-cost studies (default :data:`validation.accuracy_cost.STUDIES`).
+    runner : Runner, optional
+        How DEM runs are executed (default :func:`validation.sweep.dem_runner`); tests pass a fake.
+
+    Returns
+    -------
+    int
+        0: every row expected to agree agrees; 1: one does not; 2: usage error.
+
+    Examples
+    --------
+    >>> main(["--list"])  # doctest: +ELLIPSIS
+    closed_forms
+    ...
+    0
+    """
+    args = build_parser().parse_args(argv)
+    all_ = list(cases) if cases is not None else all_cases()
+    if args.list:
+        for c in all_:
+            print(c.name)
+        return 0
+    tier = "full" if args.full else "fast"
+    try:
+        chosen = select(all_, args.case, tier)
+    except KeyError as exc:
+        print(f"python -m validation: error: {exc.args[0]}", file=sys.stderr)
+        return 2
+    if args.workers < 1:
+        print(f"python -m validation: error: --workers must be >= 1, got {args.workers}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    cache = Path(args.cache) if args.cache else out / ".rockboost_cache"
+    t_start = time.perf_counter()
+    token = set_seed(args.seed)
+    try:
+        if args.no_accuracy_cost:
+            chosen_studies: list[CostStudy] = []
+            note = "Accuracy-cost study not run (--no-accuracy-cost)."
+        elif args.case:
+            chosen_studies = []
+            note = "Accuracy-cost study not run (--case selects single cases)."
+        else:
+            chosen_studies = list(studies if studies is not None else STUDIES)
+            note = ""
+
+        runs_by, broken = _gather_runs(chosen, chosen_studies, tier)
+        all_specs = [s for specs in runs_by.values() for s in specs]
+        records: dict[RunSpec, RunRecord] = {}
+        if all_specs:
+            records = sweep(
+                all_specs, runner or dem_runner(), cache, use_dask=not args.no_dask, scheduler=args.scheduler,
+                n_workers=args.workers, progress=not args.quiet,
+            )
+
+        outcomes: list[Outcome] = []
+        for c in chosen:
+            if c.name in broken:
+                outcomes += rows_for_unavailable(c, "error", broken[c.name])
+                continue
+            specs = runs_by.get(c.name, [])
+            failed = [records[s] for s in specs if not records[s].ok]
+            if failed:
+                msg = f"{len(failed)} of {len(specs)} DEM run(s) failed; first: {failed[0].spec.label()}: {failed[0].error}"
+                outcomes += rows_for_unavailable(c, "error", msg, sum(records[s].seconds for s in specs))
+                continue
+            mine = {s: records[s] for s in specs}
+            outcomes += run_case(c, mine, tier, run_seconds=sum(r.seconds for r in mine.values() if not r.cached))
+
+        study_results: list[StudyResult] = []
+        for st in chosen_studies:
+            if st.name in broken:
+                study_results.append(StudyResult(st.name, st.describe, [], f"error: {broken[st.name]}"))
+            else:
+                study_results += run_studies([st], records, tier)
+
+        report = Report(
+            tier=tier, seed=args.seed,
+            command=" ".join(["python -m validation", shlex.join(sys.argv[1:] if argv is None else argv)]).strip(),
+            cases=chosen, outcomes=outcomes, runs=records, studies=study_results, studies_note=note,
+            seconds=time.perf_counter() - t_start,
+        )
+        path = write_report(report, out)
+    finally:
+        reset_seed(token)
+    if not args.quiet:
+        print(text_table(outcomes))
+        n_fail = len(failing(outcomes))
+        print(f"\n{len(outcomes)} rows; {n_fail} fail the job (expected to agree but do not, or error). "
+              f"Report: {path}")
+    return report.exit_status
