@@ -71,7 +71,15 @@ class Engine:
     10
     """
 
-    def __init__(self, scene: Scene):
+    def __init__(self, scene: Scene, threads: int = 1):
+        import numba
+
+        if not isinstance(threads, int) or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
+            raise ValueError(
+                f"threads = {threads!r} is out of range: valid range [1, "
+                f"{numba.config.NUMBA_NUM_THREADS}] (NUMBA_NUM_THREADS)"
+            )
+        self.threads = threads
         self.scene = scene
         self.effect_names = tuple(scene.effects)
         self.mod, self.layout, self.kernel_path = build_kernel(scene.effect_list(), scene)
@@ -112,6 +120,10 @@ class Engine:
         st["wl_xi"] = np.zeros(st["wl_seg"].shape[0])
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
         self.state = st
+        if threads > 1:
+            npf = st["pf"].shape[1] if self.layout.pf else 0
+            self._buf = (np.zeros((threads, n)), np.zeros((threads, n)), np.zeros((threads, n)),
+                         np.zeros((threads, n, npf)), np.zeros((threads, st["acc"].shape[0])))
         self.step = 0
         self.t = 0.0
         # forces at t = 0 (dt = 0: no history increment, no work accumulated)
@@ -131,12 +143,19 @@ class Engine:
     def advance(self, n_steps: int) -> int:
         """Advance up to ``n_steps`` steps in one compiled call; returns steps done."""
         s = self.state
-        out = self.mod.advance(
+        args = (
             n_steps, self.step, self.t, self.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
             s["fx"], s["fy"], s["tq"], self.r, self.m, self.inv_m, self.inv_I, self.mobile,
             s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"], s["ref_t"],
             self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
             s["status"], self.shake, self.scene.run.max_overlap)
+        if self.threads == 1:
+            out = self.mod.advance(*args)
+        else:
+            import numba
+
+            numba.set_num_threads(self.threads)
+            out = self.mod.advance_parallel(*args, self.threads, *self._buf)
         (s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"]) = out
         done = int(s["status"][5])
         self.step += done
@@ -266,7 +285,8 @@ class Engine:
 
 def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         checkpoint_every: int | None = None, resume: bool = False,
-        formats: tuple[str, ...] = ("npz",), stop_after: int | None = None) -> Result:
+        formats: tuple[str, ...] = ("npz",), stop_after: int | None = None,
+        threads: int = 1) -> Result:
     """Run a scene to its end and return the :class:`~dem.observe.Result`.
 
     Parameters
@@ -285,6 +305,10 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         Continue from ``out/checkpoint.npz`` (bit-identical to an uninterrupted run).
     stop_after : int, optional
         Stop (as if interrupted) after this many output samples; for tests.
+    threads : int
+        Threads for the step (1 = serial kernel).  A run is bit-reproducible for a
+        given thread count; different counts differ by rounding (force sums are
+        reduced in another order).
 
     Examples
     --------
@@ -298,7 +322,7 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     from dem import io
 
     t_wall0 = time.perf_counter()
-    eng = Engine(scene)
+    eng = Engine(scene, threads=threads)
     t_build = time.perf_counter() - t_wall0
     outdir = Path(out) if out is not None else None
     if outdir is not None:
@@ -361,7 +385,8 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         "scene_name": scene.name, "scene_hash": scene.content_hash(),
         "effects": list(eng.effect_names), "seed": scene.run.seed,
         "n_particles": scene.n_particles, "dt": scene.dt, "dt_critical": crit,
-        "steps": eng.step, "versions": versions(), "kernel": eng.kernel_path,
+        "steps": eng.step, "threads": threads, "versions": versions(),
+        "kernel": eng.kernel_path,
         "timing": {"build_s": t_build, "run_s": wall, "steps_run": steps_run,
                    "particle_steps_per_s": (steps_run * scene.n_particles / wall
                                             if wall > 0 else float("nan"))},

@@ -234,14 +234,22 @@ def lammps_bench_block(n_target: int) -> tuple[np.ndarray, np.ndarray, dict[str,
     ct = c + 0.5001 + T
     a1 = a * np.array([0.8660254037844386, -0.5])
     a2 = a * np.array([0.8660254037844386, 0.5])
-    # lattice points p = i a1 + j a2 covering the box [0, W] x [0, H]
-    span = int(math.ceil((W + H) / a)) + 2
-    ii, jj = np.meshgrid(np.arange(-span, span + 1), np.arange(-span, span + 1), indexing="ij")
-    px = ii.ravel() * a1[0] + jj.ravel() * a2[0]
-    py = ii.ravel() * a1[1] + jj.ravel() * a2[1]
-    proj = nx * px + ny * py
-    keep = (proj >= cb) & (proj <= ct) & (px >= 0.5001) & (px <= xk) & (py >= 0.5001) & (py <= H)
-    px, py = px[keep], py[keep]
+    # lattice points p = i a1 + j a2 covering the block's bounding box [0, xk] x [0, H]:
+    # (i, j) ranges from the inverse map of the box corners, then row by row
+    inv = np.linalg.inv(np.column_stack([a1, a2]))
+    corners = inv @ np.array([[0.0, xk, 0.0, xk], [0.0, 0.0, H, H]])
+    i_lo, i_hi = int(math.floor(corners[0].min())) - 1, int(math.ceil(corners[0].max())) + 1
+    j_lo, j_hi = int(math.floor(corners[1].min())) - 1, int(math.ceil(corners[1].max())) + 1
+    ii = np.arange(i_lo, i_hi + 1)
+    xs, ys = [], []
+    for j in range(j_lo, j_hi + 1):
+        px = ii * a1[0] + j * a2[0]
+        py = ii * a1[1] + j * a2[1]
+        proj = nx * px + ny * py
+        keep = (proj >= cb) & (proj <= ct) & (px >= 0.5001) & (px <= xk) & (py >= 0.5001) & (py <= H)
+        xs.append(px[keep])
+        ys.append(py[keep])
+    px, py = np.concatenate(xs), np.concatenate(ys)
     order = np.lexsort((px, py))
     px, py = px[order] - xk, py[order]
     geo = {"slope_deg": 30.0, "x_left": -xk, "x_right": W - xk, "h0": h0, "height": H,

@@ -238,3 +238,27 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
                     out[k] = old_val[q]
                     break
     return out
+
+
+@njit(cache=True)
+def split_work(start, nch):
+    """Chunk boundaries ``b`` (length ``nch + 1``) over disks such that each chunk
+    ``b[c] <= i < b[c + 1]`` holds about the same number of list entries.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> split_work(np.array([0, 4, 4, 5, 8]), 2).tolist()
+    [0, 1, 4]
+    """
+    n = start.shape[0] - 1
+    out = np.zeros(nch + 1, dtype=np.int64)
+    out[nch] = n
+    total = start[n]
+    i = 0
+    for c in range(1, nch):
+        target = (total * c) // nch
+        while i < n and start[i] < target:
+            i += 1
+        out[c] = i
+    return out

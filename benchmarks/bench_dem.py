@@ -1,0 +1,138 @@
+"""DEM engine benchmark: throughput, 2-thread speed-up, cold/warm start, memory.
+
+All on the LAMMPS reference scene ``bench_kink`` (hex block on a 30° incline, Hooke
+contacts with tangential history, walls), measured in one run on this machine:
+
+* particle-steps/s of the warm kernel (``Engine.advance``), 1 and 2 threads, for
+  N ≈ 1e3, 1e4, 1e5 (best of ``--repeats``, interleaved), and the speed-up;
+* cold start (a fresh process with an empty kernel cache: code generation + Numba
+  compilation + the first steps) vs warm start (a second fresh process reusing the
+  cache, ``cache=True``);
+* memory per particle at N = 1e5: the growth of resident memory while the engine
+  is built and run, and the exact size of its state arrays.
+
+The comparison with LAMMPS (same scene, same run) is ``benchmarks/bench_vs_lammps.py``.
+Usage::
+
+    python benchmarks/bench_dem.py [--sizes 1000 10000 100000] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+STEPS = {1000: 4000, 10000: 1000, 100000: 150}
+
+_CHILD = r"""
+import json, resource, sys, time
+t0 = time.perf_counter()
+import dem
+n, steps, threads = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+scene = dem.load_scene("bench_kink", n_particles=n, n_steps=steps)
+def rss():
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * resource.getpagesize()
+before = rss()
+eng = dem.Engine(scene, threads=threads)
+eng.advance(steps)
+t1 = time.perf_counter()
+data = sum(v.nbytes for v in eng.state.values()) + sum(
+    a.nbytes for a in (eng.r, eng.m, eng.inv_m, eng.inv_I, eng.mobile, eng.group))
+print(json.dumps({"n": scene.n_particles, "wall_s": t1 - t0, "rss_engine": rss() - before,
+                  "data_bytes": data}))
+"""
+
+
+def _child(n: int, steps: int, threads: int, cache: str) -> dict:
+    env = dict(os.environ, ROCKBOOST_KERNEL_CACHE=cache, NUMBA_CACHE_DIR=cache)
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(n), str(steps), str(threads)],
+                         env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def throughput(sizes: list[int], repeats: int) -> list[dict]:
+    """Best-of-``repeats`` warm particle-steps/s, 1 and 2 threads, interleaved."""
+    import dem
+
+    rows = []
+    for n in sizes:
+        steps = STEPS.get(n, max(100, int(4e6 / n)))
+        scene = dem.load_scene("bench_kink", n_particles=n, n_steps=steps)
+        engines = {th: dem.Engine(scene, threads=th) for th in (1, 2)}
+        for eng in engines.values():
+            eng.advance(20)  # compile / warm up
+        best = {1: 0.0, 2: 0.0}
+        for _ in range(repeats):
+            for th, eng in engines.items():
+                t0 = time.perf_counter()
+                eng.advance(steps)
+                best[th] = max(best[th], scene.n_particles * steps / (time.perf_counter() - t0))
+        rows.append({"n": scene.n_particles, "steps": steps, "ps_1": best[1], "ps_2": best[2],
+                     "speedup": best[2] / best[1]})
+    return rows
+
+
+def start_times() -> dict:
+    """Cold (empty cache) and warm (cached) start of a fresh process, N = 1e3, 10 steps."""
+    with tempfile.TemporaryDirectory() as cache:
+        cold = _child(1000, 10, 1, cache)
+        warm = _child(1000, 10, 1, cache)
+    return {"cold_s": cold["wall_s"], "warm_s": warm["wall_s"]}
+
+
+def memory_per_particle() -> dict:
+    """Memory of an engine per particle (bytes), N = 1e5, after its first steps: the
+    growth of resident memory while the engine is built and run, and the exact size
+    of its state arrays (positions, velocities, forces, lists with history, ...)."""
+    with tempfile.TemporaryDirectory() as cache:
+        _child(1000, 5, 1, cache)  # fill the cache so that compilation does not count
+        big = _child(100000, 5, 1, cache)
+    return {"rss_bytes_per_particle": big["rss_engine"] / big["n"],
+            "data_bytes_per_particle": big["data_bytes"] / big["n"], "n": big["n"]}
+
+
+def _cpu() -> str:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", default=None, help="also write the numbers to this file")
+    a = ap.parse_args()
+    print(f"machine: {_cpu()}, {os.cpu_count()} cores; threading layer "
+          f"{os.environ.get('NUMBA_THREADING_LAYER', 'omp (rockboost default)')}")
+    rows = throughput(a.sizes, a.repeats)
+    print(f"{'N':>8} {'steps':>6} {'1 thread ps/s':>14} {'2 threads ps/s':>15} {'speed-up':>9}")
+    for r in rows:
+        print(f"{r['n']:8d} {r['steps']:6d} {r['ps_1']:14.3e} {r['ps_2']:15.3e} {r['speedup']:9.2f}")
+    st = start_times()
+    print(f"start (fresh process, N = 1e3, 10 steps): cold {st['cold_s']:.1f} s (empty "
+          f"kernel cache: generate + compile), warm {st['warm_s']:.1f} s (cached)")
+    mem = memory_per_particle()
+    print(f"memory at N = {mem['n']}: {mem['rss_bytes_per_particle']:.0f} B per particle "
+          f"(resident growth while building and running the engine), "
+          f"{mem['data_bytes_per_particle']:.0f} B per particle in its state arrays")
+    if a.json:
+        with open(a.json, "w") as fh:
+            json.dump({"throughput": rows, "start": st, "memory": mem, "cpu": _cpu()}, fh,
+                      indent=2)
+
+
+if __name__ == "__main__":
+    main()
