@@ -67,7 +67,9 @@ class Engine:
     --------
     >>> import dem
     >>> eng = Engine(dem.load_scene("free_fall"))
-    >>> eng.advance(10); eng.step
+    >>> eng.advance(10)
+    10
+    >>> eng.step
     10
     """
 
@@ -114,10 +116,11 @@ class Engine:
             st[k][~p.mobile] = 0.0
         st["status"][ST_FIRST_FLOOR_STEP] = -1
         st["nl_start"], st["nl_j"] = build_pair_list(st["x"], st["y"], self.r, self.skin)
-        st["nl_xi"] = np.zeros(st["nl_j"].shape[0])
+        # contact history: column 0 tangential spring (m), column 1 previous dashpot force (N)
+        st["nl_xi"] = np.zeros((st["nl_j"].shape[0], 2))
         st["wl_start"], st["wl_seg"] = build_wall_list(st["x"], st["y"], self.r, self.skin,
                                                        self.seg)
-        st["wl_xi"] = np.zeros(st["wl_seg"].shape[0])
+        st["wl_xi"] = np.zeros((st["wl_seg"].shape[0], 2))
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
         self.state = st
         if threads > 1:

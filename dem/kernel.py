@@ -21,11 +21,12 @@ normal from j to i), ``tx, ty`` (tangent, ``(-ny, nx)``), ``delta`` (overlap, m)
 ``ddot`` (overlap rate, m/s), ``vt`` (tangential relative velocity of i w.r.t. j at
 the contact, m/s, only if an effect declares it needs it), ``meff`` (kg), ``fn`` (normal
 force on i along n, set by the contact effect), ``ft`` (tangential force on i along
-t, set by the friction effect), ``nl_xi[k]`` (tangential spring history, m).
+t, set by the friction effect), ``nl_xi[k, 0]`` (tangential spring history, m) and
+``nl_xi[k, 1]`` (the previous step's dashpot force, N).
 
 Terrain slot (inside ``if delta > 0.0``): ``i, s`` (segment), ``kk`` (wall-list
 entry), ``nx, ny`` (unit normal from the terrain to the particle), ``tx, ty``,
-``delta``, ``ddot``, ``vt``, ``fn``, ``ft``, ``wl_xi[kk]``, ``seg[s, SEG_*]``
+``delta``, ``ddot``, ``vt``, ``fn``, ``ft``, ``wl_xi[kk, :]``, ``seg[s, SEG_*]``
 (segment geometry and material), ``tux, tuy, tvx, tvy`` (terrain displacement and
 velocity, zero unless a terrain-motion effect is present).
 """

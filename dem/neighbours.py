@@ -214,18 +214,20 @@ def build_wall_list(x, y, r, skin, seg):
 def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
     """Carry per-contact history from an old list to a rebuilt one by matching ``(i, j)``.
 
-    Entries of the new list absent from the old one start at zero.
+    ``old_val`` has one row per contact (columns: the history variables).  Entries of
+    the new list absent from the old one start at zero.
 
     Examples
     --------
     >>> import numpy as np
-    >>> v = transfer_history(np.array([0, 1, 1]), np.array([1]), np.array([0.25]),
+    >>> v = transfer_history(np.array([0, 1, 1]), np.array([1]), np.array([[0.25, 2.0]]),
     ...                      np.array([0, 1, 1]), np.array([1]))
     >>> v.tolist()
-    [0.25]
+    [[0.25, 2.0]]
     """
     n = new_start.shape[0] - 1
-    out = np.zeros(new_nbr.shape[0], dtype=np.float64)
+    ncol = old_val.shape[1]
+    out = np.zeros((new_nbr.shape[0], ncol), dtype=np.float64)
     if old_val.shape[0] == 0:
         return out
     for i in range(n):
@@ -235,7 +237,8 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
             j = new_nbr[k]
             for q in range(a0, a1):
                 if old_nbr[q] == j:
-                    out[k] = old_val[q]
+                    for c in range(ncol):
+                        out[k, c] = old_val[q, c]
                     break
     return out
 

@@ -14,7 +14,7 @@ Series (SI units)
 ``dissipated_damping``, ``dissipated_friction``; ``w_ext`` (work done by a moving
 terrain, J, only with base shaking); ``stress_proxy_max`` (largest σ_i at the
 sample, Pa, only with the stress proxy); ``px_<group>``, ``py_<group>`` per
-particle set.
+particle set; ``terrain_fx``, ``terrain_fy`` (total terrain force on the disks, N).
 """
 
 from __future__ import annotations
@@ -31,7 +31,8 @@ import numpy as np
 SERIES_NEEDS = {
     "stress_proxy_max": "stress_proxy",
     "w_ext": "base_shaking",
-    "dissipated_friction_wall": "terrain",
+    "terrain_fx": "terrain",
+    "terrain_fy": "terrain",
 }
 
 

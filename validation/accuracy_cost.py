@@ -38,6 +38,7 @@ from validation.core import Requirement, RunSpec, fmt
 __all__ = [
     "CostPoint",
     "CostStudy",
+    "DEM_BURST_DT_STUDY",
     "DEM_BURST_STUDY",
     "STUDIES",
     "StudyResult",
@@ -323,8 +324,36 @@ DEM_BURST_STUDY = CostStudy(
     requires=_dem_req(),
 )
 
-#: The studies of the report, in order.  DEM series (dt safety, stiffness) are appended here.
-STUDIES: list[CostStudy] = [LAB_FRAME_QUAD, LAB_FRAME_MC, DEM_BURST_STUDY]
+def _burst_dt_runs(tier: str) -> list[RunSpec]:
+    from validation.cases import dem_burst_kink as b
+
+    return [b.spec(b.DT_SETUP, b.DT_N, s) for s in b.DT_SAFETY]
+
+
+def _burst_dt_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]:
+    from validation.cases import dem_burst_kink as b
+
+    pts = []
+    for s in _burst_dt_runs(tier):
+        ref = b.model(s.overrides, b.SLOPE_DEG)
+        rec = results[s]
+        err = abs(b.measured(rec.payload, s.overrides) - ref) / abs(ref)
+        pts.append(CostPoint("DEM burst: dt", f"dt={s.overrides['safety']:g} t_c",
+                             s.overrides["safety"], err, rec.seconds, "sector formula"))
+    return pts
+
+
+DEM_BURST_DT_STUDY = CostStudy(
+    "DEM burst: dt",
+    "DEM burst scene (sector set-up, 128 disks): time step as a fraction of the contact time vs "
+    "the sector formula; seconds = wall time of the whole run.",
+    _burst_dt_measure,
+    runs=_burst_dt_runs,
+    requires=_dem_req(),
+)
+
+#: The studies of the report, in order.
+STUDIES: list[CostStudy] = [LAB_FRAME_QUAD, LAB_FRAME_MC, DEM_BURST_STUDY, DEM_BURST_DT_STUDY]
 
 
 def run_studies(studies: Sequence[CostStudy], results: Mapping[RunSpec, Any], tier: str) -> list[StudyResult]:

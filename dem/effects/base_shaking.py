@@ -156,7 +156,7 @@ def integrate_record(t: np.ndarray, ax: np.ndarray, ay: np.ndarray) -> np.ndarra
     --------
     >>> import numpy as np
     >>> tab = integrate_record(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]), np.zeros(3))
-    >>> tab[-1, 3]
+    >>> float(tab[-1, 3])
     0.0
     """
     h = np.diff(t)

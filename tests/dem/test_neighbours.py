@@ -1,0 +1,172 @@
+"""Neighbour search: cell/hash lists against brute force, wall lists, history transfer,
+and the engine's rebuild rule when a disk moves more than the skin in one step."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import dem
+from dem.neighbours import (
+    build_pair_list,
+    build_pair_list_brute,
+    build_wall_list,
+    transfer_history,
+)
+
+
+def _pairs(start: np.ndarray, nbr: np.ndarray) -> set[tuple[int, int]]:
+    out = set()
+    for i in range(len(start) - 1):
+        row = nbr[start[i]:start[i + 1]].tolist()
+        assert len(row) == len(set(row)), f"duplicate neighbour in row {i}"
+        for j in row:
+            assert j > i, "half list: neighbours j > i only"
+            out.add((i, int(j)))
+    return out
+
+
+def _config(seed: int, n: int, mode: str, scale: float, poly: float):
+    """Random disk configurations: uniform, clustered (several tight clumps plus a few
+    strays), far-flung (huge coordinates, a few disks far from the rest)."""
+    rng = np.random.default_rng(seed)
+    r0 = 0.5
+    r = r0 * (1.0 - poly * rng.random(n))
+    if mode == "uniform":
+        x, y = rng.uniform(-scale, scale, (2, n))
+    elif mode == "clustered":
+        k = max(1, n // 10)
+        centres = rng.uniform(-scale, scale, (k, 2))
+        c = rng.integers(0, k, n)
+        x = centres[c, 0] + rng.normal(0.0, r0, n)
+        y = centres[c, 1] + rng.normal(0.0, r0, n)
+    else:  # far-flung
+        x, y = rng.uniform(-3.0, 3.0, (2, n))
+        far = rng.random(n) < 0.3
+        x[far] = rng.choice([-1.0, 1.0], far.sum()) * 10.0 ** rng.uniform(3, 9, far.sum())
+        y[far] = rng.uniform(-1e6, 1e6, far.sum())
+    return x, y, r
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 120),
+       mode=st.sampled_from(["uniform", "clustered", "far"]),
+       scale=st.sampled_from([1.0, 5.0, 30.0, 1e4]), poly=st.floats(0.0, 0.9),
+       skin_frac=st.sampled_from([0.0, 0.01, 0.2, 1.0]))
+def test_pair_list_matches_brute_force(seed, n, mode, scale, poly, skin_frac):
+    """Same set of pairs as the O(n^2) reference (set equality, any ordering)."""
+    x, y, r = _config(seed, n, mode, scale, poly)
+    skin = skin_frac * 0.5
+    start, nbr = build_pair_list(x, y, r, skin)
+    bs, bn = build_pair_list_brute(x, y, r, skin)
+    assert start.shape == (n + 1,) and start[0] == 0 and np.all(np.diff(start) >= 0)
+    assert _pairs(start, nbr) == _pairs(bs, bn)
+
+
+def test_pair_list_cases():
+    """Touching disks, coincident centres and exactly-at-cutoff pairs."""
+    r = np.full(3, 0.5)
+    # overlapping, coincident, far
+    s, j = build_pair_list(np.array([0.0, 0.0, 10.0]), np.zeros(3), r, 0.0)
+    assert _pairs(s, j) == {(0, 1)}
+    # exactly at r_i + r_j + skin: strictly less-than, so not listed (as the brute force)
+    s, j = build_pair_list(np.array([0.0, 1.1]), np.zeros(2), r[:2], 0.1)
+    sb, jb = build_pair_list_brute(np.array([0.0, 1.1]), np.zeros(2), r[:2], 0.1)
+    assert _pairs(s, j) == _pairs(sb, jb)
+    # a dense lattice: every disk has its 6 hex neighbours (within skin)
+    xs, ys = np.meshgrid(np.arange(10.0), np.arange(10.0) * math.sqrt(3) / 2)
+    xs = xs + 0.5 * (np.arange(10)[:, None] % 2)
+    s, j = build_pair_list(xs.ravel(), ys.ravel(), np.full(100, 0.5), 0.05)
+    sb, jb = build_pair_list_brute(xs.ravel(), ys.ravel(), np.full(100, 0.5), 0.05)
+    assert _pairs(s, j) == _pairs(sb, jb) and len(_pairs(s, j)) == 9 * 10 + 10 * 9 * 2 - 9
+
+
+def _seg_table(segs: np.ndarray) -> np.ndarray:
+    seg = np.zeros((len(segs), 14))
+    for k, (x0, y0, x1, y1) in enumerate(segs):
+        L = math.hypot(x1 - x0, y1 - y0)
+        seg[k, :7] = [x0, y0, x1, y1, (x1 - x0) / L, (y1 - y0) / L, L]
+    return seg
+
+
+def _point_segment_distance(px, py, x0, y0, x1, y1):
+    dx, dy = x1 - x0, y1 - y0
+    lam = np.clip(((px - x0) * dx + (py - y0) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
+    return np.hypot(px - (x0 + lam * dx), py - (y0 + lam * dy))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 60), ns=st.integers(1, 12),
+       skin=st.sampled_from([0.0, 0.05, 0.5]))
+def test_wall_list_matches_brute_force(seed, n, ns, skin):
+    """Disk i lists segment s iff its centre is within r_i + skin of the segment."""
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-5.0, 5.0, (ns, 4))
+    pts[:, 2:] += 0.1 * np.sign(pts[:, 2:] - pts[:, :2] + 1e-9)  # no zero-length segment
+    seg = _seg_table(pts)
+    x, y = rng.uniform(-6.0, 6.0, (2, n))
+    r = rng.uniform(0.05, 1.0, n)
+    start, lst = build_wall_list(x, y, r, skin, seg)
+    got = {(i, int(s)) for i in range(n) for s in lst[start[i]:start[i + 1]]}
+    want = {(i, s) for i in range(n) for s in range(ns)
+            if _point_segment_distance(x[i], y[i], *pts[s]) < r[i] + skin}
+    assert got == want
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(2, 80), move=st.floats(0.0, 1.5))
+def test_transfer_history_keeps_surviving_pairs(seed, n, move):
+    """After a rebuild, each pair present before keeps its value; new pairs start at 0."""
+    rng = np.random.default_rng(seed)
+    x, y = rng.uniform(0.0, 6.0, (2, n))
+    r = rng.uniform(0.3, 0.5, n)
+    s0, j0 = build_pair_list(x, y, r, 0.2)
+    hist = rng.normal(size=(j0.shape[0], 2))  # rows: (tangential spring, dashpot force)
+    old = {(i, int(j0[k])): tuple(hist[k]) for i in range(n) for k in range(s0[i], s0[i + 1])}
+    x2 = x + rng.normal(0.0, move, n)
+    y2 = y + rng.normal(0.0, move, n)
+    s1, j1 = build_pair_list(x2, y2, r, 0.2)
+    new = transfer_history(s0, j0, hist, s1, j1)
+    assert new.shape == (j1.shape[0], 2)
+    for i in range(n):
+        for k in range(s1[i], s1[i + 1]):
+            assert tuple(new[k]) == old.get((i, int(j1[k])), (0.0, 0.0))
+
+
+def test_transfer_history_empty():
+    s = np.zeros(4, dtype=np.int64)
+    out = transfer_history(s, np.zeros(0, np.int64), np.zeros((0, 2)), np.array([0, 1, 1, 1]),
+                           np.array([2]))
+    assert out.tolist() == [[0.0, 0.0]]
+
+
+# ----------------------------------------------------------------- skin violation
+# impact_normal: striker at 5 m/s, dt = 0.02 t_c ~ 5e-5 s, i.e. 2.6e-4 m per step.  A skin
+# of 1e-6 m (and one of about half the step displacement) is violated at every step: the
+# engine must rebuild the lists whenever a disk has moved more than skin/2 and so still
+# see the contact.  The collision must then be the same as with the default skin (0.2 R):
+# the same pair enters the force loop at the same step, so the results are bit-identical.
+@pytest.mark.parametrize("skin_per_step", [0.004, 0.5, 1.0])
+def test_fast_disk_violating_the_skin_still_collides(skin_per_step):
+    speed = 5.0
+    base = dem.load_scene("impact_normal", speed=speed, restitution=1.0, duration=0.04)
+    skin = skin_per_step * speed * base.dt
+    fast = dem.load_scene("impact_normal", speed=speed, restitution=1.0, duration=0.04,
+                          run__skin=skin)
+    assert fast.skin == pytest.approx(skin) and fast.skin <= speed * fast.dt * (1 + 1e-12)
+    ref = dem.run(base, progress=False)
+    res = dem.run(fast, progress=False)
+    m = fast.mass
+    # elastic head-on impact of equal disks: the velocities are exchanged
+    assert res.series["px_target"][-1] / m[1] == pytest.approx(speed, rel=1e-3)
+    assert abs(res.series["px_striker"][-1] / m[0]) < 1e-3 * speed
+    for k in ("px_striker", "px_target", "kinetic", "elastic"):
+        assert np.array_equal(res.series[k], ref.series[k]), k
+    # the striker moves speed*dt > skin/2 per step before the impact: one rebuild per step
+    steps_before = int(0.1 / speed / fast.dt)
+    assert res.meta["neighbour_rebuilds"] >= steps_before
+    assert ref.meta["neighbour_rebuilds"] < steps_before / 4  # default skin: ~1 in 19 steps
