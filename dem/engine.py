@@ -36,7 +36,7 @@ from dem.scene import Scene
 
 STATE_ARRAYS = (
     "x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "nl_start", "nl_j", "nl_xi",
-    "ref_x", "ref_y", "ref_t", "wl_start", "wl_seg", "wl_xi", "acc", "status",
+    "ref_x", "ref_y", "ref_t", "wl_start", "wl_seg", "wl_xi", "acc", "status", "bst",
 )
 
 
@@ -122,6 +122,18 @@ class Engine:
                                                        self.seg)
         st["wl_xi"] = np.zeros((st["wl_seg"].shape[0], 2))
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
+        from dem.effects.bonds import BS, BST
+
+        bonds = scene.bonds
+        if bonds is not None:
+            self.bnd_i, self.bnd_j, self.bprm = bonds.i, bonds.j, bonds.prm
+            st["bst"] = np.zeros((bonds.n, len(BST)))
+            st["bst"][:, BS["broken"]] = bonds.broken0
+        else:
+            self.bnd_i = self.bnd_j = np.zeros(0, dtype=np.int64)
+            self.bprm = np.zeros((0, 9))
+            st["bst"] = np.zeros((0, len(BST)))
+        self.n_bonds = int(self.bnd_i.shape[0])
         self.state = st
         if threads > 1:
             npf = st["pf"].shape[1] if self.layout.pf else 0
@@ -141,7 +153,8 @@ class Engine:
             self.r.shape[0], self.step, self.t, dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
             s["fx"], s["fy"], s["tq"], self.r, self.m, s["pf"], s["nl_start"], s["nl_j"],
             s["nl_xi"], self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
-            s["status"], self.shake, self.scene.run.max_overlap)
+            s["status"], self.shake, self.scene.run.max_overlap, self.bnd_i, self.bnd_j,
+            self.bprm, s["bst"])
 
     def advance(self, n_steps: int) -> int:
         """Advance up to ``n_steps`` steps in one compiled call; returns steps done."""
@@ -151,7 +164,8 @@ class Engine:
             s["fx"], s["fy"], s["tq"], self.r, self.m, self.inv_m, self.inv_I, self.mobile,
             s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"], s["ref_t"],
             self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
-            s["status"], self.shake, self.scene.run.max_overlap)
+            s["status"], self.shake, self.scene.run.max_overlap, self.bnd_i, self.bnd_j,
+            self.bprm, s["bst"])
         if self.threads == 1:
             out = self.mod.advance(*args)
         else:
@@ -183,12 +197,17 @@ class Engine:
         rec["potential"] = self.g * float(np.sum(m[mob] * s["y"][mob]))
         rec["elastic"] = float(self.mod.elastic_energy(
             s["x"], s["y"], self.r, self.m, s["nl_start"], s["nl_j"], s["nl_xi"], self.seg,
-            s["wl_start"], s["wl_seg"], s["wl_xi"], self.prm, self.shake, self.t))
+            s["wl_start"], s["wl_seg"], s["wl_xi"], self.prm, self.shake, self.t, self.bnd_i,
+            self.bnd_j, self.bprm, s["bst"]))
         damp = sum(acc[idx[k]] for k in ("e_damp", "e_damp_wall") if k in idx)
         fric = sum(acc[idx[k]] for k in ("e_fric", "e_fric_wall") if k in idx)
         rec["dissipated_damping"] = float(damp)
         rec["dissipated_friction"] = float(fric)
         rec["dissipated"] = float(damp + fric)
+        if "e_frag" in idx:
+            broken = float(np.count_nonzero(s["bst"][:, 3]))
+            rec["damage"] = broken / self.n_bonds if self.n_bonds else 0.0
+            rec["fragmentation_energy"] = float(acc[idx["e_frag"]])
         if "wall_fx" in idx:
             rec["terrain_fx"] = float(acc[idx["wall_fx"]])
             rec["terrain_fy"] = float(acc[idx["wall_fy"]])
@@ -213,6 +232,9 @@ class Engine:
                 "radius": self.r.copy(), "group": self.group.copy()}
         if "sigma" in self.layout.pf:
             snap["stress_proxy"] = s["pf"][:, self.layout.pf["sigma"]].copy()
+        snap["mass"] = self.m.copy()
+        if self.n_bonds:
+            snap["bond_broken"] = s["bst"][:, 3] != 0.0
         return snap
 
     def events(self) -> dict[str, Any]:
@@ -398,7 +420,9 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     meta.update(eng.events())
     if error is not None:
         meta["error"] = str(error)
-    result = Result(series=series, snapshots=eng.snapshots, scene=scene.to_dict(), meta=meta)
+    meta["n_bonds"] = eng.n_bonds
+    result = Result(series=series, snapshots=eng.snapshots, scene=scene.to_dict(), meta=meta,
+                    bonds={"i": eng.bnd_i.copy(), "j": eng.bnd_j.copy()} if eng.n_bonds else {})
     if outdir is not None:
         io.write_outputs(result, outdir, formats)
         if error is not None or not meta["complete"]:

@@ -85,6 +85,7 @@ class Particles:
     density: np.ndarray
     mobile: np.ndarray
     group: np.ndarray
+    bondable: np.ndarray
 
     @property
     def n(self) -> int:
@@ -94,10 +95,11 @@ class Particles:
     def concat(sets: list[Particles]) -> Particles:
         if not sets:
             z = np.zeros(0)
-            return Particles(z, z, z, z, z, z, z, np.zeros(0, bool), np.zeros(0, np.int64))
+            return Particles(z, z, z, z, z, z, z, np.zeros(0, bool), np.zeros(0, np.int64),
+                             np.zeros(0, bool))
         return Particles(*[np.concatenate([getattr(s, f) for s in sets]) for f in
                            ("x", "y", "radius", "vx", "vy", "omega", "density", "mobile",
-                            "group")])
+                            "group", "bondable")])
 
 
 def hex_lattice_block(n_particles: int, radius: float, aspect: float,

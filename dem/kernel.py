@@ -142,6 +142,15 @@ def _localise(src: str, chunked: bool = False) -> str:
     return head + body + tail
 
 
+def _chunked_bonds(bond_src: str) -> str:
+    """The bond loop rewritten for thread chunk ``c`` (bonds split by index)."""
+    src = bond_src.replace("for b in range(nb):", "for b in range(c * nb // nch, (c + 1) * nb // nch):", 1)
+    for arr in ("fx", "fy", "tq"):
+        for q in ("i", "j"):
+            src = src.replace(f"{arr}[{q}] ", f"{arr}b[c, {q}] ")
+    return src
+
+
 def _chunked_pairs(pair_src: str) -> str:
     """The pair loop rewritten for one thread chunk ``c`` writing to private buffers."""
     src = pair_src.replace("for i in range(n):", "for i in range(pb[c], pb[c + 1]):", 1)
@@ -196,7 +205,8 @@ def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
 
 def _particle_forces(effects: list[Any], scene: Any, lay: KernelLayout, moving: bool) -> str:
     """Per-disk part of a force evaluation for disk ``i``: reset, body forces, terrain."""
-    src = "fx[i] = 0.0\nfy[i] = 0.0\n" + ("tq[i] = 0.0\n" if lay.pair_friction or lay.wall_friction else "")
+    torque = lay.pair_friction or lay.wall_friction or "bonds" in {e.name for e in effects}
+    src = "fx[i] = 0.0\nfy[i] = 0.0\n" + ("tq[i] = 0.0\n" if torque else "")
     src += _slot(effects, scene, "reset", 0) + _slot(effects, scene, "body_i", 0)
     if "terrain" not in {e.name for e in effects}:
         return src
@@ -268,17 +278,24 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     consts = [f"PF_{k} = {v}" for k, v in lay.pf.items()]
     consts += [f"ACC_{k} = {v}" for k, v in lay.acc.items()]
     consts += [f"SEG_{k} = {v}" for k, v in SEG.items()]
+    from dem.effects.bonds import BP, BS
+
+    consts += [f"BP_{k} = {v}" for k, v in BP.items()] + [f"BS_{k} = {v}" for k, v in BS.items()]
     bind = "".join(f"    {name} = prm[{idx}]\n" for name, idx in lay.prm.items())
     terrain_motion = _slot(effects, scene, "terrain_motion", 4)
     if not terrain_motion:
         terrain_motion = "    tux = 0.0\n    tuy = 0.0\n    tvx = 0.0\n    tvy = 0.0\n"
     imports = "".join(sorted({e.code(scene).get("imports", "") for e in effects}))
-    rotates = lay.pair_friction or lay.wall_friction  # else no torque acts: w is constant
+    # without friction or bonds no torque acts: w is constant and is not integrated
+    rotates = lay.pair_friction or lay.wall_friction or "bonds" in names
     per_i = _particle_forces(effects, scene, lay, moving)
     pair_raw = _pair_loop(effects, scene, lay)
     pair = _localise(pair_raw)
     disk_loop = _localise("for i in range(n):\n" + _indent(per_i, 4))
     par_pairs = _localise(_chunked_pairs(pair_raw), chunked=True) if pair_raw else ""
+    bond_raw = "".join(e.code(scene).get("bond_loop", "") for e in effects)
+    bond = _localise(bond_raw)
+    par_bonds = _localise(_chunked_bonds(bond_raw), chunked=True) if bond_raw else ""
     par_disks = _localise("for i in range(c * n // nch, (c + 1) * n // nch):\n"
                           + _indent(per_i, 4), chunked=True)
     step_begin = _slot(effects, scene, "step_begin", 4)
@@ -314,16 +331,19 @@ def terrain_offset(t, shake):
 @njit(cache=True)
 def compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
                    nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi,
-                   acc, prm, status, shake, max_overlap_frac):
+                   acc, prm, status, shake, max_overlap_frac, bnd_i, bnd_j, bprm, bst):
     """One complete force evaluation at the current positions and velocities."""
-{bind}{terrain_motion}{step_begin}{_indent(disk_loop, 4)}{_indent(pair, 4)}{post}    return 0
+{bind}    nb = bnd_i.shape[0]
+{terrain_motion}{step_begin}{_indent(disk_loop, 4)}{_indent(pair, 4)}{_indent(bond, 4)}{post}    return 0
 
 
 @njit(cache=True)
 def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I, mobile, pf,
             nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, skin,
-            seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac):
+            seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,
+            bnd_i, bnd_j, bprm, bst):
 {bind}    n = x.shape[0]
+    nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
     for it in range(n_steps):
@@ -363,7 +383,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
             ref_t[0] = tdx
             ref_t[1] = tdy
             status[ST_REBUILDS] += 1
-{_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{post}        status[ST_STEPS_DONE] = it + 1
+{_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{post}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
     for i in range(n):
@@ -376,11 +396,12 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
 def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I,
                      mobile, pf, nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, skin,
                      seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,
-                     nch, fxb, fyb, tqb, pfb, lacc):
+                     bnd_i, bnd_j, bprm, bst, nch, fxb, fyb, tqb, pfb, lacc):
     """``advance`` split into ``nch`` thread chunks (prange): disks by index, pairs by
     equal shares of the pair list; pair forces go to per-chunk buffers reduced in a
     fixed order, so a run is reproducible for a given ``nch``."""
 {bind}    n = x.shape[0]
+    nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
     dmc = np.zeros(nch)
@@ -434,7 +455,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
             for i in range(n):
                 fxb[c, i] = 0.0
                 fyb[c, i] = 0.0
-{"                tqb[c, i] = 0.0" + chr(10) if rotates else ""}{"                for q in range(pfb.shape[2]):" + chr(10) + "                    pfb[c, i, q] = 0.0" + chr(10) if lay.pf else ""}{_indent(par_pairs, 12)}        for c in prange(nch):
+{"                tqb[c, i] = 0.0" + chr(10) if rotates else ""}{"                for q in range(pfb.shape[2]):" + chr(10) + "                    pfb[c, i, q] = 0.0" + chr(10) if lay.pf else ""}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}        for c in prange(nch):
             for i in range(c * n // nch, (c + 1) * n // nch):
                 for b in range(nch):
                     fx[i] += fxb[b, i]
@@ -452,12 +473,13 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
 
 
 @njit(cache=True)
-def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi, prm, shake, t):
-    """Energy stored in contact springs (normal + tangential), J."""
+def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_xi, prm, shake, t,
+                   bnd_i, bnd_j, bprm, bst):
+    """Energy stored in contact springs (normal + tangential) and intact bonds, J."""
 {bind}    e = 0.0
     n = x.shape[0]
     tux, tuy = terrain_offset(t, shake)
-{_indent(_elastic_pairs(effects, scene), 4)}{_indent(_elastic_walls(effects, scene), 4)}    return e
+{_indent(_elastic_pairs(effects, scene), 4)}{_indent(_elastic_walls(effects, scene), 4)}{_slot(effects, scene, "elastic_bonds", 4)}    return e
 '''
     return src, lay
 

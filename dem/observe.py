@@ -31,6 +31,8 @@ import numpy as np
 SERIES_NEEDS = {
     "stress_proxy_max": "stress_proxy",
     "w_ext": "base_shaking",
+    "damage": "bonds",
+    "fragmentation_energy": "bonds",
     "terrain_fx": "terrain",
     "terrain_fy": "terrain",
 }
@@ -75,12 +77,16 @@ class Result:
     meta : dict
         Versions, seed, scene hash, timing, events (first floor contact,
         stress-proxy maximum, rebuilds).
+    bonds : dict
+        ``{"i": ..., "j": ...}``: the bonded pairs (i < j) whose state the snapshots'
+        ``bond_broken`` arrays give; empty without the bonds effect.
     """
 
     series: Series
     snapshots: list[dict[str, np.ndarray]] = field(default_factory=list)
     scene: dict[str, Any] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
+    bonds: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def effects(self) -> tuple[str, ...]:
@@ -145,13 +151,15 @@ class Result:
         return dict(self.meta["stress_proxy_peak"])
 
     def energy_balance(self) -> dict[str, np.ndarray]:
-        """Terms of E_0 + W_ext = E_p + E_k + E_el + E_diss and the relative residual.
+        """Terms of E_0 + W_ext = E_p + E_k + E_el + E_frag + E_diss and the relative residual.
 
         ``residual`` is (E_p + E_k + E_el + E_diss − W_ext − E_0) / E_scale with E_scale
         = |E_0| + max|W_ext| + max E_k (so a scene starting at rest is still scaled).
         """
         s = self.series
         total = s["potential"] + s["kinetic"] + s["elastic"] + s["dissipated"]
+        if "fragmentation_energy" in s:
+            total = total + s["fragmentation_energy"]
         wext = s["w_ext"] if "w_ext" in s else np.zeros_like(total)
         e0 = total[0] - wext[0]
         scale = abs(e0) + float(np.max(np.abs(wext))) + float(np.max(s["kinetic"]))
@@ -175,6 +183,8 @@ class Result:
         for i, snap in enumerate(self.snapshots):
             for k, v in snap.items():
                 arrays[f"snap{i:06d}/{k}"] = np.asarray(v)
+        for k, v in self.bonds.items():
+            arrays[f"bonds/{k}"] = np.asarray(v)
         arrays["scene_json"] = np.array(json.dumps(self.scene, default=_jsonable))
         arrays["meta_json"] = np.array(json.dumps(self.meta, default=_jsonable))
         tmp = path.with_name(path.name + ".tmp.npz")
@@ -209,14 +219,17 @@ def load_result(path: str | Path) -> Result:
         series.scene_name = meta.get("scene_name", "")
         series.effects = tuple(meta.get("effects", ()))
         snaps: dict[str, dict[str, np.ndarray]] = {}
+        bonds: dict[str, np.ndarray] = {}
         for key in z.files:
-            if key.startswith("series/"):
+            if key.startswith("bonds/"):
+                bonds[key[6:]] = z[key]
+            elif key.startswith("series/"):
                 series[key[7:]] = z[key]
             elif key.startswith("snap"):
                 head, name = key.split("/", 1)
                 snaps.setdefault(head, {})[name] = z[key]
     return Result(series=series, snapshots=[snaps[k] for k in sorted(snaps)], scene=scene,
-                  meta=meta)
+                  meta=meta, bonds=bonds)
 
 
 def new_series(scene_name: str, effects: tuple[str, ...]) -> Series:

@@ -122,6 +122,7 @@ class Scene:
     raw: dict[str, Any]
     groups: dict[str, int] = field(default_factory=dict)
     base_dir: str | None = None
+    bonds: Any = None
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -199,6 +200,12 @@ class Scene:
                     thickness=thickness, particles=particles, terrain=terrain, effects=effects,
                     run=run, raw=raw, groups=groups,
                     base_dir=str(base_dir) if base_dir is not None else None)
+        if "bonds" in effects:
+            p = particles
+            scene.bonds = effects["bonds"].build(p.x, p.y, p.radius, p.group, p.bondable,
+                                                 thickness)
+            for gname, ptable in (raw.get("particles") or {}).items():
+                _apply_joints(scene, gname, ptable)
         scene._validate_run(rt.get("n_steps"))
         scene._check_overlaps()
         return scene
@@ -514,7 +521,8 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
     dens = Param("kg/m^3", "", lo=0.0, lo_open=True)
     if gen == "list":
         t = _take(table, {"generator": "list", "x": ..., "y": ..., "radius": ..., "vx": 0.0,
-                          "vy": 0.0, "omega": 0.0, "density": ..., "mobile": True}, where)
+                          "vy": 0.0, "omega": 0.0, "density": ..., "mobile": True,
+                          "bonded": True}, where)
         x = np.atleast_1d(np.asarray(t["x"], dtype=float))
         n = x.shape[0]
 
@@ -534,7 +542,7 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         t = _take(table, {"generator": "hex_block", "n_particles": ..., "radius": ...,
                           "polydispersity": 0.0, "density": ..., "aspect": 2.0, "on": "slope",
                           "front_distance": None, "drop_height": None, "gap": 0.0,
-                          "speed": 0.0, "origin": None, "angle_deg": 0.0}, where)
+                          "speed": 0.0, "origin": None, "angle_deg": 0.0, "bonded": True}, where)
         n = _int(f"{where}.n_particles", t["n_particles"], 1, 10**8)
         r0 = _num(f"{where}.radius", t["radius"], POS)
         poly = _num(f"{where}.polydispersity", t["polydispersity"], Param("-", "", lo=0.0, hi=0.9))
@@ -605,10 +613,18 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         raise SceneError(
             f"{where}.generator = {gen!r}: valid generators: list, hex_block, burst, lammps_bench"
         )
+    bonded = t.get("bonded", False)
+    if not isinstance(bonded, bool):
+        raise SceneError(f"{where}.bonded = {bonded!r}: expected true or false")
     return Particles(x=np.asarray(x, float), y=np.asarray(y, float), radius=np.asarray(r, float),
                      vx=np.asarray(vx, float), vy=np.asarray(vy, float),
                      omega=np.asarray(w, float), density=np.asarray(rho, float),
-                     mobile=np.asarray(mobile, bool), group=np.full(len(x), gid, np.int64))
+                     mobile=np.asarray(mobile, bool), group=np.full(len(x), gid, np.int64),
+                     bondable=np.full(len(x), bonded, bool))
+
+
+def _apply_joints(scene: Scene, gname: str, ptable: dict[str, Any]) -> None:
+    """Joints of a particle set (placeholder until dem.joints lands: no joints)."""
 
 
 # -------------------------------------------------------------------- named scenes

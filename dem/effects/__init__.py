@@ -12,6 +12,7 @@ Examples
 
 from dem.effects.base import Effect, Param, SceneError
 from dem.effects.base_shaking import BaseShaking
+from dem.effects.bonds import Bonds
 from dem.effects.contact import Contact
 from dem.effects.friction import Friction
 from dem.effects.gravity import Gravity
@@ -20,7 +21,7 @@ from dem.effects.terrain import Terrain
 
 REGISTRY: dict[str, type[Effect]] = {
     cls.name: cls
-    for cls in (Gravity, Contact, Friction, BaseShaking, Terrain, StressProxy)
+    for cls in (Gravity, Contact, Friction, BaseShaking, Terrain, Bonds, StressProxy)
 }
 
 __all__ = ["REGISTRY", "Effect", "Param", "SceneError"]

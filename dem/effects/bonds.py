@@ -1,0 +1,222 @@
+"""Parallel bonds between initially touching disks (Potyondy & Cundall 2004, in 2D).
+
+A bond between disks i and j is a cemented strip of half-width R̄ = λ min(R_i, R_j)
+and thickness T: area A = 2 R̄ T, second moment I = (2R̄)³ T / 12.  Its normal and shear
+stiffnesses per unit area are k̄_n = E_b / (R_i + R_j) and k̄_s = k̄_n / (k_n/k_s), so
+the bond springs are k_n = k̄_n A, k_s = k̄_s A and the bending spring k_m = k̄_n I.
+
+Forces are updated **incrementally** from the relative motion of the two disks each
+step: F_n += k_n δ̇ dt (compression positive), F_s −= k_s v_t dt (force on i along the
+tangent), M −= k_m (ω_i − ω_j) dt (moment on i); they act on the disks in parallel with
+any contact law.  A bond breaks when
+
+* ``criterion = "pc2004"`` (default): the tensile stress −F_n/A + |M| R̄/I reaches the
+  tensile strength σ_t, or the shear stress |F_s|/A reaches c + (F_n/A) tan φ (compression
+  strengthens); or
+* ``criterion = "summed"`` (Zhao et al. 2017, ESyS-Particle): F_t/F_t,max + |F_s|/F_s,max
+  + |M|/M_max ≥ 1 with F_t = max(−F_n, 0), F_t,max = σ_t A, F_s,max = c A, M_max = σ_t I/R̄
+  (the 3D torsion term has no 2D counterpart).
+
+Breaks found during a step are applied after it (the bond's force still acts in the
+step in which it broke).  The elastic energy F_n²/2k_n + F_s²/2k_s + M²/2k_m of each
+bond enters the elastic energy while it is intact and the **fragmentation energy** at
+the step it breaks, so the energy balance closes with bonds too.
+
+Joints (planes of debonded or weakened bonds) are applied when the scene is built;
+their bonds start broken (counted in the damage ratio as initial damage, as Zhao et
+al. 2018's D_ini) or carry their own strength.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from dem.effects.base import Effect, Param, SceneError
+
+#: columns of the static per-bond table ``bprm``
+BPRM = ("kn", "ks", "km", "area", "inertia", "rbar", "sigma_t", "cohesion", "tan_phi")
+BP = {k: i for i, k in enumerate(BPRM)}
+#: columns of the dynamic per-bond state ``bst``
+BST = ("fn", "fs", "m", "broken")
+BS = {k: i for i, k in enumerate(BST)}
+
+
+@dataclass
+class BondSet:
+    """The bonds of a scene: pairs, static parameters, initial state.
+
+    Attributes
+    ----------
+    i, j : ndarray of int64
+        Bonded disks (i < j), sorted by (i, j).
+    prm : ndarray, shape (nb, len(BPRM))
+        Static parameters (columns :data:`BPRM`; SI).
+    broken0 : ndarray of bool
+        Bonds broken at t = 0 (debonded joints).
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    prm: np.ndarray
+    broken0: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return int(self.i.shape[0])
+
+
+class Bonds(Effect):
+    """Parallel bonds (see module docstring).
+
+    Parameters (``[effects.bonds]``): ``young_modulus`` E_b (Pa, > 0),
+    ``stiffness_ratio`` k_n/k_s (> 0), ``radius_multiplier`` λ (default 1),
+    ``tensile_strength`` σ_t (Pa, > 0), ``cohesion`` c (Pa, > 0),
+    ``friction_angle_deg`` φ (default 0), ``gap`` (bonds form where the surface gap is
+    at most ``gap`` × the smaller radius; default 0.1); option ``criterion``
+    ("pc2004" or "summed").
+
+    Examples
+    --------
+    >>> b = Bonds.from_table({"young_modulus": 1e9, "stiffness_ratio": 2.5,
+    ...                       "tensile_strength": 1e6, "cohesion": 1e6})
+    >>> b.options.get("criterion", "pc2004")
+    'pc2004'
+    """
+
+    name: ClassVar[str] = "bonds"
+    params: ClassVar[dict[str, Param]] = {
+        "young_modulus": Param("Pa", "bond Young's modulus E_b", lo=0.0, lo_open=True),
+        "stiffness_ratio": Param("-", "bond normal/shear stiffness ratio k_n/k_s", lo=0.0,
+                                 lo_open=True),
+        "radius_multiplier": Param("-", "bond half-width / smaller radius", default=1.0,
+                                   lo=0.0, lo_open=True, hi=1.0),
+        "tensile_strength": Param("Pa", "bond tensile strength", lo=0.0, lo_open=True),
+        "cohesion": Param("Pa", "bond cohesion (shear strength at zero normal stress)",
+                          lo=0.0, lo_open=True),
+        "friction_angle_deg": Param("deg", "bond friction angle", default=0.0, lo=0.0,
+                                    hi=90.0, hi_open=True),
+        "gap": Param("-", "largest surface gap that is bonded, x smaller radius", default=0.1,
+                     lo=0.0),
+    }
+    provides: ClassVar[tuple[str, ...]] = ("force", "torque", "series:damage",
+                                           "series:fragmentation_energy")
+    accumulators: ClassVar[tuple[str, ...]] = ("e_frag", "n_broken")
+    options_allowed: ClassVar[tuple[str, ...]] = ("criterion",)
+    doc: ClassVar[str] = __doc__ or ""
+
+    def validate_options(self) -> None:
+        crit = self.options.get("criterion", "pc2004")
+        if crit not in ("pc2004", "summed"):
+            raise SceneError(
+                f"effects.bonds.criterion = {crit!r}: valid values: pc2004, summed"
+            )
+
+    def build(self, x: np.ndarray, y: np.ndarray, r: np.ndarray, group: np.ndarray,
+              bondable: np.ndarray, thickness: float) -> BondSet:
+        """Bonds between touching bondable disks of the same group, with their springs."""
+        from dem.neighbours import build_pair_list
+
+        v = self.values
+        rmin = float(r[bondable].min()) if bondable.any() else 0.0
+        start, nbr = build_pair_list(x, y, r, v["gap"] * rmin)
+        i = np.repeat(np.arange(x.shape[0]), np.diff(start))
+        j = nbr
+        gap = np.hypot(x[i] - x[j], y[i] - y[j]) - r[i] - r[j]
+        keep = (gap <= v["gap"] * np.minimum(r[i], r[j])) & bondable[i] & bondable[j] & (
+            group[i] == group[j])
+        i, j = i[keep], j[keep]
+        order = np.lexsort((j, i))
+        i, j = i[order].astype(np.int64), j[order].astype(np.int64)
+        rbar = v["radius_multiplier"] * np.minimum(r[i], r[j])
+        area = 2.0 * rbar * thickness
+        inertia = (2.0 * rbar) ** 3 * thickness / 12.0
+        kbar_n = v["young_modulus"] / (r[i] + r[j])
+        prm = np.zeros((i.shape[0], len(BPRM)))
+        prm[:, BP["kn"]] = kbar_n * area
+        prm[:, BP["ks"]] = kbar_n / v["stiffness_ratio"] * area
+        prm[:, BP["km"]] = kbar_n * inertia
+        prm[:, BP["area"]] = area
+        prm[:, BP["inertia"]] = inertia
+        prm[:, BP["rbar"]] = rbar
+        prm[:, BP["sigma_t"]] = v["tensile_strength"]
+        prm[:, BP["cohesion"]] = v["cohesion"]
+        prm[:, BP["tan_phi"]] = math.tan(math.radians(v["friction_angle_deg"]))
+        return BondSet(i=i, j=j, prm=prm, broken0=np.zeros(i.shape[0], bool))
+
+    def dt_limit(self, scene: Any) -> float:
+        bonds = scene.bonds
+        if bonds is None or bonds.n == 0:
+            return math.inf
+        m = scene.mass
+        r = scene.particles.radius
+        mi, mj = m[bonds.i], m[bonds.j]
+        meff = mi * mj / (mi + mj)
+        ii, ij = 0.5 * mi * r[bonds.i] ** 2, 0.5 * mj * r[bonds.j] ** 2
+        ieff = ii * ij / (ii + ij)
+        kn = bonds.prm[:, BP["kn"]]
+        km = bonds.prm[:, BP["km"]]
+        # the shear spring also loads rotation through the lever arm r: k_s r^2 / I
+        ks = bonds.prm[:, BP["ks"]]
+        w2 = np.maximum.reduce([kn / meff, km / ieff, ks / meff + ks * r[bonds.i] ** 2 / ii])
+        return float(np.pi / np.sqrt(w2.max()))
+
+    def kernel_params(self, scene: Any) -> dict[str, float]:
+        return {}
+
+    def code(self, scene: Any) -> dict[str, str]:
+        summed = self.options.get("criterion", "pc2004") == "summed"
+        if summed:
+            crit = (
+                "ftn = -fnb if fnb < 0.0 else 0.0\n"
+                "brk = (ftn / (bprm[b, BP_sigma_t] * bprm[b, BP_area])\n"
+                "       + abs(fsb) / (bprm[b, BP_cohesion] * bprm[b, BP_area])\n"
+                "       + abs(mb) * bprm[b, BP_rbar] / (bprm[b, BP_sigma_t] * bprm[b, BP_inertia])) >= 1.0\n"
+            )
+        else:
+            crit = (
+                "sig = -fnb / bprm[b, BP_area] + abs(mb) * bprm[b, BP_rbar] / bprm[b, BP_inertia]\n"
+                "tau = abs(fsb) / bprm[b, BP_area]\n"
+                "tau_max = bprm[b, BP_cohesion]\n"
+                "if fnb > 0.0:\n"
+                "    tau_max += fnb / bprm[b, BP_area] * bprm[b, BP_tan_phi]\n"
+                "brk = sig >= bprm[b, BP_sigma_t] or tau >= tau_max\n"
+            )
+        loop = (
+            "for b in range(nb):\n"
+            "    if bst[b, BS_broken] != 0.0:\n"
+            "        continue\n"
+            "    i = bnd_i[b]\n    j = bnd_j[b]\n"
+            "    dx = x[i] - x[j]\n    dy = y[i] - y[j]\n"
+            "    inv = 1.0 / np.sqrt(dx * dx + dy * dy)\n"
+            "    nx = dx * inv\n    ny = dy * inv\n    tx = -ny\n    ty = nx\n"
+            "    dvx = vx[i] - vx[j]\n    dvy = vy[i] - vy[j]\n"
+            "    ddot = -(dvx * nx + dvy * ny)\n"
+            "    vt = dvx * tx + dvy * ty - (r[i] * w[i] + r[j] * w[j])\n"
+            "    fnb = bst[b, BS_fn] + bprm[b, BP_kn] * ddot * dt\n"
+            "    fsb = bst[b, BS_fs] - bprm[b, BP_ks] * vt * dt\n"
+            "    mb = bst[b, BS_m] - bprm[b, BP_km] * (w[i] - w[j]) * dt\n"
+            "    bst[b, BS_fn] = fnb\n    bst[b, BS_fs] = fsb\n    bst[b, BS_m] = mb\n"
+            "    fxb_ = fnb * nx + fsb * tx\n    fyb_ = fnb * ny + fsb * ty\n"
+            "    fx[i] += fxb_\n    fy[i] += fyb_\n"
+            "    fx[j] -= fxb_\n    fy[j] -= fyb_\n"
+            "    tq[i] += -r[i] * fsb + mb\n    tq[j] += -r[j] * fsb - mb\n"
+            + "".join("    " + ln + "\n" for ln in crit.strip("\n").split("\n"))
+            + "    if brk:\n"
+            "        bst[b, BS_broken] = 1.0\n"
+            "        acc[ACC_n_broken] += 1.0\n"
+            "        acc[ACC_e_frag] += (0.5 * fnb * fnb / bprm[b, BP_kn] + 0.5 * fsb * fsb / bprm[b, BP_ks]\n"
+            "                            + 0.5 * mb * mb / bprm[b, BP_km])\n"
+        )
+        return {
+            "bond_loop": loop,
+            "elastic_bonds": (
+                "for b in range(bnd_i.shape[0]):\n"
+                "    if bst[b, BS_broken] == 0.0:\n"
+                "        e += (0.5 * bst[b, BS_fn] ** 2 / bprm[b, BP_kn] + 0.5 * bst[b, BS_fs] ** 2 / bprm[b, BP_ks]\n"
+                "              + 0.5 * bst[b, BS_m] ** 2 / bprm[b, BP_km])\n"
+            ),
+        }
