@@ -16,12 +16,14 @@ from dem.effects.bonds import Bonds
 from dem.effects.contact import Contact
 from dem.effects.friction import Friction
 from dem.effects.gravity import Gravity
+from dem.effects.local_damping import LocalDamping
 from dem.effects.stress_proxy import StressProxy
 from dem.effects.terrain import Terrain
 
 REGISTRY: dict[str, type[Effect]] = {
     cls.name: cls
-    for cls in (Gravity, Contact, Friction, BaseShaking, Terrain, Bonds, StressProxy)
+    for cls in (Gravity, Contact, Friction, BaseShaking, Terrain, Bonds, StressProxy,
+                LocalDamping)
 }
 
 __all__ = ["REGISTRY", "Effect", "Param", "SceneError"]

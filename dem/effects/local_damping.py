@@ -1,0 +1,52 @@
+"""Local (Cundall) non-viscous damping, as in PFC and many bonded-particle studies.
+
+Each force and torque component of a disk is reduced by a fraction α of its own
+magnitude against the direction of motion: F_d = −α |F| sign(v) (and likewise for the
+torque with ω).  It removes energy from quasi-static oscillations without a velocity
+scale; α is dimensionless (Lin et al. 2022 use 0.06).  The damping work is accumulated
+as ½ dt v_{n+½}·(F_d,n + F_d,n+1), second order like the dashpot's (the previous
+damping force is kept per disk).
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from dem.effects.base import Effect, Param
+
+
+class LocalDamping(Effect):
+    """Cundall local damping.
+
+    Parameters (``[effects.local_damping]``): ``alpha`` (in [0, 1), default 0.06).
+
+    Examples
+    --------
+    >>> LocalDamping.from_table({"alpha": 0.06}).values["alpha"]
+    0.06
+    """
+
+    name: ClassVar[str] = "local_damping"
+    params: ClassVar[dict[str, Param]] = {
+        "alpha": Param("-", "local damping coefficient", default=0.06, lo=0.0, hi=1.0,
+                       hi_open=True),
+    }
+    provides: ClassVar[tuple[str, ...]] = ("force", "series:dissipated")
+    particle_fields: ClassVar[tuple[str, ...]] = ("ld_fx", "ld_fy", "ld_tq")
+    accumulators: ClassVar[tuple[str, ...]] = ("e_local",)
+    doc: ClassVar[str] = __doc__ or ""
+
+    def code(self, scene: Any) -> dict[str, str]:
+        return {
+            "post": (
+                "for i in range(n):\n"
+                "    fdx = -P_local_damping_alpha * abs(fx[i]) * np.sign(vx[i])\n"
+                "    fdy = -P_local_damping_alpha * abs(fy[i]) * np.sign(vy[i])\n"
+                "    fdt = -P_local_damping_alpha * abs(tq[i]) * np.sign(w[i])\n"
+                "    acc[ACC_e_local] -= 0.5 * dt * (vx[i] * (pf[i, PF_ld_fx] + fdx)\n"
+                "                               + vy[i] * (pf[i, PF_ld_fy] + fdy)\n"
+                "                               + w[i] * (pf[i, PF_ld_tq] + fdt))\n"
+                "    pf[i, PF_ld_fx] = fdx\n    pf[i, PF_ld_fy] = fdy\n    pf[i, PF_ld_tq] = fdt\n"
+                "    fx[i] += fdx\n    fy[i] += fdy\n    tq[i] += fdt\n"
+            ),
+        }
