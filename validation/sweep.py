@@ -440,7 +440,13 @@ def _sweep_dask(
     done: Callable[[str, dict[str, Any] | None, str | None], None],
     bar: Any,
 ) -> None:
-    from distributed import Client, LocalCluster, as_completed
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise RuntimeError(
+            "the sweep runs on dask.distributed, which is not installed: "
+            "pip install 'rockboost[sweep]', or pass --no-dask to run in this process"
+        ) from None
 
     cluster = None
     if scheduler:
