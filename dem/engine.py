@@ -112,8 +112,8 @@ class Engine:
             "status": np.zeros(8, dtype=np.int64),
             "ref_t": np.zeros(2),
         }
-        for k in ("vx", "vy", "w"):  # fixed disks never move (inv_m = inv_I = 0 too)
-            st[k][~p.mobile] = 0.0
+        # a disk with mobile = false is kinematic: forces do not move it (inv_m = inv_I = 0),
+        # it keeps its initial velocity (fixed when that is zero)
         st["status"][ST_FIRST_FLOOR_STEP] = -1
         st["nl_start"], st["nl_j"] = build_pair_list(st["x"], st["y"], self.r, self.skin)
         # contact history: column 0 tangential spring (m), column 1 previous dashpot force (N)
@@ -199,7 +199,7 @@ class Engine:
             s["x"], s["y"], self.r, self.m, s["nl_start"], s["nl_j"], s["nl_xi"], self.seg,
             s["wl_start"], s["wl_seg"], s["wl_xi"], self.prm, self.shake, self.t, self.bnd_i,
             self.bnd_j, self.bprm, s["bst"]))
-        damp = sum(acc[idx[k]] for k in ("e_damp", "e_damp_wall") if k in idx)
+        damp = sum(acc[idx[k]] for k in ("e_damp", "e_damp_wall", "e_local") if k in idx)
         fric = sum(acc[idx[k]] for k in ("e_fric", "e_fric_wall") if k in idx)
         rec["dissipated_damping"] = float(damp)
         rec["dissipated_friction"] = float(fric)

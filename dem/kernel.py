@@ -383,7 +383,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
             ref_t[0] = tdx
             ref_t[1] = tdy
             status[ST_REBUILDS] += 1
-{_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{post}        status[ST_STEPS_DONE] = it + 1
+{_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
     for i in range(n):
@@ -463,7 +463,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
 {"                    tq[i] += tqb[b, i]" + chr(10) if rotates else ""}{"                    for q in range(pfb.shape[2]):" + chr(10) + "                        pf[i, q] += pfb[b, i, q]" + chr(10) if lay.pf else ""}        for b in range(nch):
             for q in range(acc.shape[0]):
                 acc[q] += lacc[b, q]
-{post}        status[ST_STEPS_DONE] = it + 1
+{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
     for i in range(n):
