@@ -166,6 +166,51 @@ class Result:
         return {"total": total, "w_ext": wext, "e0": np.full_like(total, e0),
                 "residual": (total - wext - e0) / (scale if scale > 0 else 1.0)}
 
+    def snapshot_at(self, time: float | None = None) -> dict[str, np.ndarray]:
+        """The snapshot nearest to ``time`` (s); the last one when ``time`` is None."""
+        if not self.snapshots:
+            raise ObservableError(
+                "the run kept no snapshots: set run.snapshot_interval > 0 in the scene"
+            )
+        if time is None:
+            return self.snapshots[-1]
+        ts = np.array([float(s["t"]) for s in self.snapshots])
+        return self.snapshots[int(np.argmin(np.abs(ts - time)))]
+
+    def fragments(self, time: float | None = None, min_particles: int = 10) -> Any:
+        """Fragments at the snapshot nearest to ``time`` (last by default).
+
+        Fragments are connected sets of at least ``min_particles`` disks joined by intact
+        bonds (MODEL.md §6), as a :class:`dem.clusters.FragmentTable` (mass kg, area m²,
+        nominal size sqrt(A_f/A_0), centre m, velocity m/s, kinetic energy J, per-disk
+        labels).  Needs the ``bonds`` effect.
+        """
+        from dem.clusters import snapshot_fragments
+
+        self._need("bonds", "fragments()")
+        return snapshot_fragments(self.snapshot_at(time), self.bonds,
+                                  min_particles=min_particles,
+                                  reference_area=float(np.sum(np.pi * self.snapshots[0]["radius"] ** 2)))
+
+    def runout(self, time: float | None = None) -> dict[str, float]:
+        """Runouts of the deposit (m, from the kink at x = 0) and the mobility H/L.
+
+        ``L_s`` most distal fragment (all disks without bonds), ``L95`` reached by 95 % of
+        the mass, ``L_c`` mass centre; ``H_over_L`` = fall / travel of the mass centre
+        between the first snapshot and the one at ``time`` (last by default).
+        """
+        from dem.analysis import runouts
+
+        first, snap = self.snapshots[0] if self.snapshots else None, self.snapshot_at(time)
+        m = np.asarray(snap["mass"])
+        labels = self.fragments(time).labels if "bonds" in self.effects else None
+        x0 = float(np.sum(m * first["x"]) / np.sum(m))
+        h = float(np.sum(m * first["y"]) / np.sum(m) - np.sum(m * snap["y"]) / np.sum(m))
+        out = runouts(snap["x"], snap["radius"], m, labels, kink_x=0.0,
+                      height=h if h > 0 else None, release_x=x0 if h > 0 else None)
+        return {"L_s": float(out.L_s), "L95": float(out.L95), "L_c": float(out.L_c),
+                "H_over_L": float(out.H_over_L) if out.H_over_L is not None else float("nan")}
+
     # ------------------------------------------------------------------ files
     def save(self, path: str | Path) -> Path:
         """Write the result to one ``.npz`` file (series, snapshots, scene, meta).

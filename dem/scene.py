@@ -122,6 +122,7 @@ class Scene:
     raw: dict[str, Any]
     groups: dict[str, int] = field(default_factory=dict)
     base_dir: str | None = None
+    frames: dict[str, Any] = field(default_factory=dict)
     bonds: Any = None
 
     # ---------------------------------------------------------------- construction
@@ -151,12 +152,13 @@ class Scene:
         thickness = _num("scene.thickness", head["thickness"], POS)
         terrain = _terrain(raw.get("terrain"), base_dir)
         rng = np.random.default_rng(_int("run.seed", raw.get("run", {}).get("seed", 1), 0, 2**63))
-        psets, groups = [], {}
+        psets, groups, frames = [], {}, {}
         for gname, ptable in (raw.get("particles") or {}).items():
             if not isinstance(ptable, dict):
                 raise SceneError(f"particles.{gname} must be a table")
             groups[gname] = len(groups)
-            psets.append(_particles(gname, ptable, groups[gname], terrain, raw, rng, base_dir))
+            psets.append(_particles(gname, ptable, groups[gname], terrain, raw, rng, base_dir,
+                                    frames))
         particles = Particles.concat(psets)
         effects: dict[str, Effect] = {}
         etable = raw.get("effects") or {}
@@ -199,7 +201,7 @@ class Scene:
         scene = cls(name=str(head["name"]), description=str(head["description"]),
                     thickness=thickness, particles=particles, terrain=terrain, effects=effects,
                     run=run, raw=raw, groups=groups,
-                    base_dir=str(base_dir) if base_dir is not None else None)
+                    base_dir=str(base_dir) if base_dir is not None else None, frames=frames)
         if "bonds" in effects:
             p = particles
             scene.bonds = effects["bonds"].build(p.x, p.y, p.radius, p.group, p.bondable,
@@ -513,9 +515,60 @@ def _slope_of(terrain: list[TerrainPart], raw: dict[str, Any], where: str) -> fl
     return float(t["slope_deg"])
 
 
+def _place_block(where: str, t: dict[str, Any], u: np.ndarray, v: np.ndarray, r: np.ndarray,
+                 raw: dict[str, Any], terrain: list[TerrainPart]) -> tuple[np.ndarray, ...]:
+    """Place a block given in its own frame (u along the length from the front, v up from
+    its base): on the slope of a kink terrain, or free at ``origin`` rotated by
+    ``angle_deg``.  Returns x, y, vx, vy.
+
+    On the slope the block moves down-slope at ``speed``, or — with ``release_height`` H —
+    at the speed it would have after sliding without friction from rest with its front at
+    height H: U = sqrt(2 g (H − s₀ sin β)), s₀ the front's distance along the slope (our
+    shortcut for the frictionless slopes of Zhao et al.: the pre-impact slide is skipped,
+    the impact is the same).
+    """
+    speed = _num(f"{where}.speed", t["speed"], Param("m/s", "", lo=0.0))
+    if t["on"] == "slope":
+        beta = _slope_of(terrain, raw, where)
+        if (t["front_distance"] is None) == (t["drop_height"] is None):
+            raise SceneError(f"{where}: give exactly one of front_distance or drop_height (m)")
+        if t["front_distance"] is not None:
+            s0 = _num(f"{where}.front_distance", t["front_distance"], Param("m", "", lo=0.0))
+        else:
+            h = _num(f"{where}.drop_height", t["drop_height"], Param("m", "", lo=0.0))
+            s0 = h / math.sin(math.radians(beta))
+        gap = _num(f"{where}.gap", t["gap"], Param("m", "", lo=0.0))
+        b = math.radians(beta)
+        if t.get("release_height") is not None:
+            hr = _num(f"{where}.release_height", t["release_height"], Param("m", "", lo=0.0))
+            g = float(((raw.get("effects") or {}).get("gravity") or {}).get("g", 9.81))
+            drop = hr - s0 * math.sin(b)
+            if drop < 0:
+                raise SceneError(
+                    f"{where}.release_height = {hr:g} m is below the block front's height "
+                    f"{s0 * math.sin(b):g} m: valid range [{s0 * math.sin(b):g}, inf)")
+            speed = math.sqrt(2.0 * g * drop)
+        # the block's front edge lies front_distance up the slope, its bottom row on it
+        x, y = place_on_slope(u, v, r, beta, s0, gap)
+        vx = np.full(len(u), speed * math.cos(b))
+        vy = np.full(len(u), -speed * math.sin(b))
+    elif t["on"] == "free":
+        if t["origin"] is None:
+            raise SceneError(f"{where}.origin is missing: give [x, y] in m for on = 'free'")
+        ox, oy = (float(c) for c in t["origin"])
+        a = math.radians(float(t["angle_deg"]))
+        x = ox + u * math.cos(a) - v * math.sin(a)
+        y = oy + u * math.sin(a) + v * math.cos(a)
+        vx = np.full(len(u), speed * math.cos(a))
+        vy = np.full(len(u), speed * math.sin(a))
+    else:
+        raise SceneError(f"{where}.on = {t['on']!r}: valid values: slope, free")
+    return x, y, vx, vy
+
+
 def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[TerrainPart],
                raw: dict[str, Any], rng: np.random.Generator,
-               base_dir: str | Path | None) -> Particles:
+               base_dir: str | Path | None, frames: dict[str, Any]) -> Particles:
     where = f"particles.{gname}"
     gen = table.get("generator")
     dens = Param("kg/m^3", "", lo=0.0, lo_open=True)
@@ -548,37 +601,39 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         poly = _num(f"{where}.polydispersity", t["polydispersity"], Param("-", "", lo=0.0, hi=0.9))
         aspect = _num(f"{where}.aspect", t["aspect"], Param("-", "", lo=0.0, lo_open=True))
         u, v, r = hex_lattice_block(n, r0, aspect, poly, rng)
-        speed = _num(f"{where}.speed", t["speed"], Param("m/s", "", lo=0.0))
-        if t["on"] == "slope":
-            beta = _slope_of(terrain, raw, where)
-            if (t["front_distance"] is None) == (t["drop_height"] is None):
-                raise SceneError(f"{where}: give exactly one of front_distance or drop_height (m)")
-            if t["front_distance"] is not None:
-                s0 = _num(f"{where}.front_distance", t["front_distance"], Param("m", "", lo=0.0))
-            else:
-                h = _num(f"{where}.drop_height", t["drop_height"], Param("m", "", lo=0.0))
-                s0 = h / math.sin(math.radians(beta))
-            gap = _num(f"{where}.gap", t["gap"], Param("m", "", lo=0.0))
-            # the block's front edge lies front_distance up the slope, its bottom row on it
-            x, y = place_on_slope(u, v, r, beta, s0, gap)
-            b = math.radians(beta)
-            vx = np.full(len(u), speed * math.cos(b))
-            vy = np.full(len(u), -speed * math.sin(b))
-        elif t["on"] == "free":
-            if t["origin"] is None:
-                raise SceneError(f"{where}.origin is missing: give [x, y] in m for on = 'free'")
-            ox, oy = (float(c) for c in t["origin"])
-            a = math.radians(float(t["angle_deg"]))
-            x = ox + u * math.cos(a) - v * math.sin(a)
-            y = oy + u * math.sin(a) + v * math.cos(a)
-            vx = np.full(len(u), speed * math.cos(a))
-            vy = np.full(len(u), speed * math.sin(a))
-        else:
-            raise SceneError(f"{where}.on = {t['on']!r}: valid values: slope, free")
+        t.setdefault("release_height", None)
+        x, y, vx, vy = _place_block(where, t, u, v, r, raw, terrain)
         n = len(x)
         w = np.zeros(n)
         rho = np.full(n, _num(f"{where}.density", t["density"], dens))
         mobile = np.ones(n, bool)
+    elif gen == "bonded_block":
+        from dem.packing import dense_block
+
+        t = _take(table, {"generator": "bonded_block", "length": ..., "height": ...,
+                          "r_min": ..., "r_max": ..., "density": ..., "method": "tangency",
+                          "on": "slope", "front_distance": None, "drop_height": None,
+                          "release_height": None, "gap": 0.0, "speed": 0.0, "origin": None,
+                          "angle_deg": 0.0, "bonded": True, "joints": None,
+                          "joint_spacing": None}, where)
+        length = _num(f"{where}.length", t["length"], POS)
+        height = _num(f"{where}.height", t["height"], POS)
+        rmin = _num(f"{where}.r_min", t["r_min"], POS)
+        rmax = _num(f"{where}.r_max", t["r_max"], POS)
+        if rmin > rmax:
+            raise SceneError(f"{where}.r_min = {rmin:g} exceeds {where}.r_max = {rmax:g} (m)")
+        try:
+            pk = dense_block(length, height, rmin, rmax, rng=rng, method=str(t["method"]))
+        except ValueError as err:
+            raise SceneError(f"{where}: {err}") from None
+        u, v, r = pk.u, pk.v, pk.r
+        x, y, vx, vy = _place_block(where, t, u, v, r, raw, terrain)
+        n = len(x)
+        w = np.zeros(n)
+        rho = np.full(n, _num(f"{where}.density", t["density"], dens))
+        mobile = np.ones(n, bool)
+        frames[gname] = {"u": u, "v": v, "length": length, "height": height,
+                         "porosity": pk.porosity}
     elif gen == "burst":
         t = _take(table, {"generator": "burst", "n_particles": ..., "radius": ...,
                           "density": ..., "ejection_speed": ..., "mass_speed": 0.0,
@@ -611,7 +666,8 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         mobile = np.ones(n, bool)
     else:
         raise SceneError(
-            f"{where}.generator = {gen!r}: valid generators: list, hex_block, burst, lammps_bench"
+            f"{where}.generator = {gen!r}: valid generators: list, hex_block, bonded_block, burst, "
+            "lammps_bench"
         )
     bonded = t.get("bonded", False)
     if not isinstance(bonded, bool):

@@ -44,10 +44,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import numpy
 
 from dem.lammps.export import export_scene
-from dem.lammps.runner import LammpsRun, parse_dump, parse_log, run_lammps
+from dem.lammps.runner import LammpsRun, parse_dump, run_lammps
 from dem.scene import Scene
 
 __all__ = [
@@ -112,6 +111,7 @@ def lammps_series(run: LammpsRun) -> dict[str, np.ndarray]:
     ...     1000 0.2 52.5 -50.1 4.12 1.01 2.63 1080
     ... Loop time of 0.1 on 1 procs for 1000 steps with 1080 atoms
     ... '''
+    >>> from dem.lammps.runner import parse_log
     >>> s = lammps_series(parse_log(log))
     >>> s["step"].tolist(), s["ke"].tolist()
     ([0, 1000], [0.0, 5.13])
@@ -229,8 +229,8 @@ def series_difference(lmp: np.ndarray, rb: np.ndarray) -> float:
 
     Examples
     --------
-    >>> series_difference(np.array([1.0, 2.0]), np.array([1.0, 2.02]))
-    0.0099009900990099
+    >>> round(series_difference(np.array([1.0, 2.0]), np.array([1.0, 2.02])), 6)
+    0.009901
     """
     scale = float(np.max(np.abs(rb))) if len(rb) else 0.0
     diff = float(np.max(np.abs(lmp - rb))) if len(rb) else 0.0
@@ -338,12 +338,13 @@ class Comparison:
     rockboost: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
     machine: dict[str, Any] = field(default_factory=machine)
     directory: str | None = None
+    chaos: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able summary (without the series)."""
         return {k: getattr(self, k) for k in ("scene", "n_particles", "n_steps", "dt", "np",
                                                "threads", "differences", "contacts", "final",
-                                               "speed", "machine", "directory")} | {
+                                               "speed", "machine", "directory", "chaos")} | {
             "not_exported": self.manifest.get("not_exported", []),
             "warnings": self.manifest.get("warnings", [])}
 
@@ -364,6 +365,15 @@ class Comparison:
             s = d[name]
             lines.append(f"  {name:<10} {_pc(s['to_impact']):>10} {_pc(s['through_impact']):>10} "
                          f"{_pc(s['full']):>10} {s['agree_until']:>14.6g}")
+        if self.chaos is not None:
+            ch = self.chaos
+            lines.append(f"chaos floor: rockboost vs rockboost with positions perturbed by "
+                         f"{ch['perturbation']:.3g} x R (same metric):")
+            for name in SERIES:
+                s = ch[name]
+                lines.append(f"  {name:<10} {_pc(s['to_impact']):>10} "
+                             f"{_pc(s['through_impact']):>10} {_pc(s['full']):>10} "
+                             f"{s['agree_until']:>14.6g}")
         c = self.contacts
         lines.append(f"pair contacts per disk (mean over samples / final): LAMMPS "
                      f"{c['lammps_mean']:.4g} / {c['lammps_final']:.4g}, rockboost "
@@ -399,7 +409,7 @@ class Comparison:
         common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
         t = common * self.dt
         fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
-        for ax, name in zip(axes.ravel(), [*SERIES, "diff"]):
+        for ax, name in zip(axes.ravel(), [*SERIES, "diff"], strict=True):
             if name == "diff":
                 for key in SERIES:
                     sc = np.maximum.accumulate(np.abs(rb[key][ir]))
@@ -436,9 +446,9 @@ def _t(x: float | None) -> str:
     return "none" if x is None else f"{x:.6g}"
 
 
-def compare_lammps(scene: Scene, *, out: str | Path | None = None, np: int = 1,
+def compare_lammps(scene: Scene, *, out: str | Path | None = None, nprocs: int = 1,
                    threads: int = 1, timeout: float | None = 3600.0,
-                   quiet: bool = True) -> Comparison:
+                   quiet: bool = True, perturbation: float | None = None) -> Comparison:
     """Export ``scene``, run LAMMPS and rockboost on it and compare (module docstring).
 
     Parameters
@@ -448,14 +458,19 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, np: int = 1,
     out : path, optional
         Folder for the export, LAMMPS's log and dump and ``compare.json`` (default: a
         temporary folder, deleted).
-    np : int, optional
-        LAMMPS MPI ranks (``-var bal 1`` is set when np > 1).
+    nprocs : int, optional
+        LAMMPS MPI ranks (``-var bal 1`` is set when nprocs > 1).
     threads : int, optional
         rockboost engine threads.
     timeout : float, optional
         Seconds allowed to LAMMPS.
     quiet : bool, optional
         Do not print the export summary.
+    perturbation : float, optional
+        Also run rockboost from positions perturbed by this fraction of the radius
+        (Gaussian, seed 0) and report the same differences between the two rockboost runs
+        (``Comparison.chaos``): the floor below which LAMMPS and rockboost cannot agree
+        when round-off is amplified by the dynamics.
 
     Returns
     -------
@@ -478,7 +493,7 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, np: int = 1,
     with tempfile.TemporaryDirectory(prefix="rockboost_cmp_") as tmp:
         d = Path(out) if out is not None else Path(tmp)
         ex = export_scene(scene, d, quiet=quiet)
-        run = run_lammps(ex.input_path, {"bal": 1 if np > 1 else 0}, np=np,
+        run = run_lammps(ex.input_path, {"bal": 1 if nprocs > 1 else 0}, np=nprocs,
                          log_path=d / "log.lammps", cwd=d, timeout=timeout)
         dump = parse_dump((d / "final.dump").read_text())
     lm = lammps_series(run)
@@ -487,17 +502,29 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, np: int = 1,
     ev = rbo["events"].get("first_floor_contact")
     t_imp = float(ev["t"]) if ev else None
     diffs = compare_series(lm, rb, scene.dt, t_imp)
-    order = numpy.argsort(dump["id"])
+    chaos = None
+    if perturbation:
+        import copy
+
+        other = copy.deepcopy(scene)
+        rng = np.random.default_rng(0)
+        p = other.particles
+        p.x += perturbation * p.radius * rng.standard_normal(p.n)
+        p.y += perturbation * p.radius * rng.standard_normal(p.n)
+        chaos = compare_series(run_rockboost(other, threads=threads)["series"], rb, scene.dt,
+                               t_imp)
+        chaos["perturbation"] = perturbation
+    order = np.argsort(dump["id"])
     xl, yl = dump["x"][order], dump["y"][order]
     xr, yr = rbo["final"]["x"], rbo["final"]["y"]
-    dist = numpy.hypot(xl - xr, yl - yr)
+    dist = np.hypot(xl - xr, yl - yr)
     final = {"lammps": _position_stats(xl, yl), "rockboost": _position_stats(xr, yr),
-             "rms_distance": float(numpy.sqrt(numpy.mean(dist**2))),
-             "max_distance": float(numpy.max(dist)),
-             "radius": float(numpy.median(scene.particles.radius))}
-    contacts = {"lammps_mean": float(numpy.mean(lm["contacts"])),
+             "rms_distance": float(np.sqrt(np.mean(dist**2))),
+             "max_distance": float(np.max(dist)),
+             "radius": float(np.median(scene.particles.radius))}
+    contacts = {"lammps_mean": float(np.mean(lm["contacts"])),
                 "lammps_final": float(lm["contacts"][-1]),
-                "rockboost_mean": float(numpy.mean(rb["contacts"])),
+                "rockboost_mean": float(np.mean(rb["contacts"])),
                 "rockboost_final": float(rb["contacts"][-1])}
     lrate = run.particle_steps_per_second
     rrate = rbo["timing"]["particle_steps_per_s"]
@@ -506,9 +533,10 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, np: int = 1,
              "rockboost_build_s": rbo["timing"]["build_s"],
              "ratio": rrate / lrate if lrate and math.isfinite(lrate) else math.nan}
     cmp = Comparison(scene=scene.name, n_particles=scene.n_particles, n_steps=scene.n_steps,
-                     dt=scene.dt, np=np, threads=threads, differences=diffs,
+                     dt=scene.dt, np=nprocs, threads=threads, differences=diffs,
                      contacts=contacts, final=final, speed=speed, manifest=ex.manifest,
-                     lammps=lm, rockboost=rb, directory=str(out) if out is not None else None)
+                     lammps=lm, rockboost=rb, directory=str(out) if out is not None else None,
+                     chaos=chaos)
     if out is not None:
         (Path(out) / "compare.json").write_text(json.dumps(cmp.to_dict(), indent=2,
                                                            default=float))

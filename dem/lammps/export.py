@@ -103,6 +103,9 @@ NOT_EXPORTED_OBSERVABLES = {
 REFUSED_EFFECTS = {
     "base_shaking": "moves the terrain (prescribed base acceleration), which changes the "
                     "dynamics; the export writes static walls only",
+    "bonds": "parallel bonds (Potyondy & Cundall) carry forces and moments between disks and "
+             "change the dynamics; LAMMPS 29 Sep 2021 has no bonded-particle granular model "
+             "(the BPM package came in later releases)",
 }
 #: Smallest turn angle (deg) of a concave terrain corner that the plane walls reproduce;
 #: a smaller one (a faceted arc) is exact only for overlaps below R (1 − cos θ) < 2 % R.
@@ -456,10 +459,10 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
 
     # ------------------------------------------------------------------ types and groups
     gnames = {gid: name for name, gid in scene.groups.items()}
-    keys = sorted({(int(g), bool(mob)) for g, mob in zip(p.group, p.mobile)},
+    keys = sorted({(int(g), bool(mob)) for g, mob in zip(p.group, p.mobile, strict=True)},
                   key=lambda k: (not k[1], k[0]))
     type_of = {k: t + 1 for t, k in enumerate(keys)}
-    types = np.array([type_of[(int(g), bool(mob))] for g, mob in zip(p.group, p.mobile)])
+    types = np.array([type_of[(int(g), bool(mob))] for g, mob in zip(p.group, p.mobile, strict=True)])
     mobile_types = [type_of[k] for k in keys if k[1]]
 
     # ------------------------------------------------------------------ laws
@@ -530,7 +533,7 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
     L: list[str] = [
         f"# LAMMPS input for rockboost scene {scene.name!r}, written by dem.lammps.export",
         "# (see export.json for the conversions and for what was not exported).",
-        f"# Run: lmp -in in.scene   or   mpirun -np 2 lmp -in in.scene -var bal 1",
+        "# Run: lmp -in in.scene   or   mpirun -np 2 lmp -in in.scene -var bal 1",
         f"variable  nsteps index {scene.n_steps}",
         "variable  bal    index 0          # 1 = static + dynamic load balancing (MPI)",
         "variable  final  index final.dump",

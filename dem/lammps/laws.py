@@ -61,7 +61,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
+
+from dem import laws as _dem_laws
 
 __all__ = [
     "damping_ratio_from_restitution",
@@ -367,19 +368,9 @@ def damping_ratio_for_clamped_restitution(restitution: ArrayLike) -> float | np.
     (0.255276, 0.5)
     """
     e = _restitution(restitution)
-    target = -np.log(np.atleast_1d(e)).ravel()
-
-    def solve(t: float) -> float:
-        if t == 0.0:
-            return 0.0
-        hi = 1.0
-        while _clamped_exponent(np.array([hi]))[0] < t:
-            hi *= 4.0
-        return brentq(lambda z: _clamped_exponent(np.array([z]))[0] - t, 0.0, hi,
-                      xtol=1e-15, rtol=4 * np.finfo(float).eps)
-
-    out = np.array([solve(float(t)) for t in target]).reshape(e.shape)
-    return _out(out)
+    # one implementation of the clamped law: rockboost's own (dem.laws)
+    out = np.array([_dem_laws.damping_ratio(float(v)) for v in np.atleast_1d(e).ravel()])
+    return _out(out.reshape(e.shape))
 
 
 # --------------------------------------------------------------- masses and parameters
