@@ -1,28 +1,36 @@
-"""DEM S2 vs Zhao et al. 2017: boost vs β, damage ratio range, energy fractions, critical angle.
+"""DEM S2 (2D bonded block) vs Zhao et al. 2017 (3D): boost vs β, damage, energies.
 
-These need the bonded-particle DEM (issue 4).  **Mechanism** (see :class:`validation.core.Requirement`):
-the case declares ``requires=(BONDED_DEM,)`` and lists every reference value it will compare as
-:class:`~validation.core.Declared` rows (taken from the reference tables).  While the
-requirement is missing the case is not evaluated and each declared row appears in the report
-with verdict ``"not run"`` and the reason "needs the bonded-particle DEM (issue 4): ..." — visible,
-never silently skipped.  ``expected_to_agree`` is False until issue 4 lands; whoever lands it
-sets it to True (for the trend rows), declares the runs (:func:`runs`) and writes
-:func:`evaluate`.  If the requirement is met but :func:`evaluate` is still unwritten, the rows
-become ``"error"`` (NotImplementedError), which is also visible.
+Scene ``s2_zhao2017`` (fast tier: the paper's disk radii, ~530 disks) or
+``s2_zhao2017_study`` (full tier: radii / 6.5, ~21,000 disks); overrides ``slope_deg``.
+A 2D disk model of a 3D bonded block cannot be expected to give the same numbers (the
+2D packing, coordination and the mapping of the 3D parameters differ: see the scene
+file), so the rows compare **trends and orders of magnitude**:
+
+* boost vs β — *trend agrees* when the 2D boost rises with β over 50–80° like Table 2's
+  DEM row (expected to agree); per angle the 2D/3D ratio is reported (not expected to
+  agree: a finding);
+* critical angle — the paper: a boost above 5 % appears from about 45°;
+* damage ratio at 40° and 90°, fragmentation-energy fraction and dissipated fraction at
+  70° — *trend agrees* when within a factor of 2 of the 3D value (the order of magnitude
+  agrees), reported as findings (not expected to agree).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from validation.cases._dem import BONDED_DEM
-from validation.core import Case, Declared, Outcome, RunSpec
+from validation.core import Case, Declared, Outcome, RunSpec, fmt
 from validation.reference import load_table, ref
 
 NAME = "zhao2017_s2_dem"
 REPORTED = "zhao2017_reported_values"
 TABLE2 = "zhao2017_table2_momentum_boost"
+SCENE = {"fast": "s2_zhao2017", "full": "s2_zhao2017_study"}
+SLOPES = (40.0, 50.0, 60.0, 70.0, 80.0, 90.0)
+FACTOR = 2.0  # "same order of magnitude" for 2D vs 3D values
 
 
 def _declared() -> tuple[Declared, ...]:
@@ -45,40 +53,97 @@ def _declared() -> tuple[Declared, ...]:
 
 
 def runs(tier: str) -> list[RunSpec]:
-    """S2 runs over the slope angles (to be declared with issue 4's scene).
+    """One run per slope angle.
 
     Examples
     --------
-    >>> runs("fast")
-    []
+    >>> [s.overrides["slope_deg"] for s in runs("fast")][:2]
+    [40.0, 50.0]
     """
-    return []
+    return [RunSpec(SCENE[tier], {"slope_deg": b}) for b in SLOPES]
+
+
+def measures(result: Any) -> dict[str, float]:
+    """Boost, final damage ratio and energy fractions (of E_0) of one run."""
+    eb = result.energy_balance()
+    e0 = float(eb["e0"][0])
+    s = result.series
+    return {"boost": float(result.momentum_boost()), "damage": float(s["damage"][-1]),
+            "frag": float(s["fragmentation_energy"][-1]) / e0,
+            "diss": float(s["dissipated"][-1]) / e0,
+            "fragments": float(len(result.fragments()))}
+
+
+def _order(name: str, quantity: str, value: float, reference: float, why: str) -> Outcome:
+    ratio = value / reference if reference else math.inf
+    ok = 1.0 / FACTOR <= ratio <= FACTOR
+    return Outcome(NAME, quantity, value, reference, "-", "trend agrees" if ok else "disagrees",
+                   f"2D/3D ratio {fmt(ratio, 3)} (same order when within a factor {FACTOR:g}); {why}",
+                   expected_to_agree=False)
 
 
 def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
-    """To be written with issue 4 (bonded DEM); raises until then.
+    """Trend and order-of-magnitude rows (see the module docstring).
 
     Examples
     --------
-    >>> evaluate({}, "fast")
-    Traceback (most recent call last):
-    ...
-    NotImplementedError: S2 evaluation is written with the bonded-particle DEM (issue 4)
+    >>> evaluate({}, "fast")  # doctest: +SKIP
     """
-    raise NotImplementedError("S2 evaluation is written with the bonded-particle DEM (issue 4)")
+    m = {s.overrides["slope_deg"]: measures(results[s].payload) for s in runs(tier)}
+    paper = {int(r["slope_deg"]): float(r["dem_ratio"]) for r in load_table(TABLE2).rows}
+    rows = []
+    mid = [b for b in SLOPES if 50.0 <= b <= 80.0]
+    boosts = [m[b]["boost"] for b in mid]
+    rising = all(b2 > b1 for b1, b2 in zip(boosts, boosts[1:], strict=False))
+    rows.append(Outcome(
+        NAME, "boost rises with slope over 50-80 deg (Table 2 DEM row, 3D)",
+        " : ".join(fmt(b, 3) for b in boosts),
+        " : ".join(fmt(float(paper[int(b)]), 3) for b in mid), "-",
+        "trend agrees" if rising else "disagrees",
+        "2D bonded DEM vs the paper's 3D DEM: the trend is compared; per-angle ratios below",
+        table=[{"slope (deg)": b, "boost 2D": fmt(m[b]["boost"]), "boost 3D (Table 2)":
+                fmt(float(paper[int(b)])) if int(b) in paper else "-",
+                "damage": fmt(m[b]["damage"]), "E_frag/E0": fmt(m[b]["frag"]),
+                "E_diss/E0": fmt(m[b]["diss"]), "fragments (>= 10 disks)": int(m[b]["fragments"])}
+               for b in SLOPES],
+        expected_to_agree=True))
+    for b in mid:
+        rows.append(_order(NAME, f"boost at {b:g} deg vs Table 2 DEM row", m[b]["boost"],
+                           float(paper[int(b)]), "3D block of 78,327 spheres vs ~"
+                           f"{'530' if tier == 'fast' else '21,000'} disks"))
+    inf90 = math.isinf(m[90.0]["boost"]) or m[90.0]["boost"] > 10 * max(boosts)
+    rows.append(Outcome(NAME, "boost at 90 deg", m[90.0]["boost"], math.inf, "-",
+                        "agrees" if inf90 else "disagrees",
+                        "no horizontal momentum before impact on a vertical slope: p_h0 = 0",
+                        expected_to_agree=True))
+    crit = ref(REPORTED, "critical_slope_for_boost_min_deg").value
+    above = [b for b in SLOPES if m[b]["boost"] > 0.05]
+    first = min(above) if above else math.nan
+    rows.append(Outcome(
+        NAME, "smallest slope with a boost > 5 %", first, crit, "deg",
+        "trend agrees" if above and all(m[b]["boost"] > 0.05 for b in SLOPES if b >= first) else "disagrees",
+        f"Zhao et al.: a boost above 5 % appears at >= {crit:g} deg; 2D boosts "
+        + ", ".join(f"{fmt(m[b]['boost'], 2)} at {b:g}" for b in SLOPES), expected_to_agree=False))
+    for q, cond, val in (("damage_ratio", "slope 40 deg", m[40.0]["damage"]),
+                         ("damage_ratio", "slope 90 deg", m[90.0]["damage"]),
+                         ("fragmentation_energy_fraction", "slope 70 deg", m[70.0]["frag"]),
+                         ("dissipated_energy_fraction_min", "slope 70 deg", m[70.0]["diss"])):
+        v = ref(REPORTED, q, condition=cond)
+        rows.append(_order(NAME, f"{q.replace('_', ' ')} ({cond}) [{v.row['where']}]", val,
+                           v.value, v.row["condition"]))
+    return rows
 
 
 CASES = [
     Case(
         name=NAME,
         claim="The 2D bonded DEM of S2 reproduces Zhao et al. 2017's trends: boost rising with slope above "
-        "a critical angle >= 45 deg, damage ratio 0.40-0.65, fragmentation ~4 % and dissipation >= 90 % of E0.",
+        "a critical angle near 45 deg, damage ratio 0.40-0.65, fragmentation ~4 % and dissipation >= 90 % of E0.",
         compares="DEM vs paper",
         evaluate=evaluate,
         runs=runs,
         requires=(BONDED_DEM,),
         declared=_declared(),
-        expected_to_agree=False,
-        note="Pending issue 4: rows are 'not run' until the bonded-particle DEM exists.",
+        expected_to_agree=True,
     )
 ]
