@@ -1,7 +1,8 @@
 """DEM "slide and stop": a block sliding on a flat floor with friction μ stops at U²/(2 μ g).
 
-Scene ``slide_stop`` (dem, issue 3; **assumed** overrides ``speed`` (m/s, initial horizontal
-speed), ``friction`` (floor μ), ``n_particles``; the lead may rename them here).  The runout
+Scenes ``slide_and_stop`` (~400 bonded disks) and, in the full tier, ``slide_and_stop_study``
+(~20,500 disks); overrides ``speed`` (m/s, initial horizontal speed), ``friction`` (floor μ).
+The runout
 is measured from the guaranteed series alone: the centre-of-mass displacement is
 ∫ p_x dt / M with M = p_x(0)/U.  The reference is :func:`boost.sliding_runout`; gravity is read
 from the resolved scene (``[effects.gravity] g``, its magnitude).  *Agrees* when the finest run is
@@ -16,13 +17,13 @@ from typing import Any
 import numpy as np
 
 import boost
-from validation.cases._dem import DEM_ENGINE, convergence_order, scene_requirement, scene_value
+from validation.cases._dem import BONDED_DEM, DEM_ENGINE, scene_requirement, scene_value
 from validation.core import Case, Outcome, RunSpec, fmt
 
 NAME = "dem_slide_stop"
-SCENE = "slide_stop"
-SPEED, FRICTION = 5.0, 0.577
-N_PARTICLES = {"fast": (16, 64), "full": (16, 64, 256)}
+SCENE = "slide_and_stop"
+SCENES = {"fast": ("slide_and_stop",), "full": ("slide_and_stop", "slide_and_stop_study")}
+SPEED, FRICTION = 2.0, 0.5
 RTOL = 0.02
 
 
@@ -31,10 +32,10 @@ def runs(tier: str) -> list[RunSpec]:
 
     Examples
     --------
-    >>> [s.overrides["n_particles"] for s in runs("fast")]
-    [16, 64]
+    >>> [s.scene for s in runs("full")]
+    ['slide_and_stop', 'slide_and_stop_study']
     """
-    return [RunSpec(SCENE, {"speed": SPEED, "friction": FRICTION, "n_particles": n}) for n in N_PARTICLES[tier]]
+    return [RunSpec(name, {"speed": SPEED, "friction": FRICTION}) for name in SCENES[tier]]
 
 
 def runout_from_series(series: Mapping[str, np.ndarray], speed: float) -> float:
@@ -67,10 +68,10 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     errs = [abs(v - ref) / ref for v in vals]
     return [
         Outcome(
-            NAME, f"runout at n={N_PARTICLES[tier][-1]} (U={SPEED:g} m/s, mu={FRICTION:g})", vals[-1], ref,
+            NAME, f"runout of {specs[-1].scene} (U={SPEED:g} m/s, mu={FRICTION:g})", vals[-1], ref,
             "m", "agrees" if errs[-1] <= RTOL else "disagrees",
             f"rel error {fmt(errs[-1], 3)} vs tol {RTOL:g} (contact start/stop transients); errors "
-            f"{', '.join(fmt(e, 2) for e in errs)}; order {fmt(convergence_order(N_PARTICLES[tier], errs), 2)}",
+            f"{', '.join(fmt(e, 2) for e in errs)} for {', '.join(s.scene for s in specs)}",
         )
     ]
 
@@ -82,7 +83,7 @@ CASES = [
         compares="DEM vs analytic",
         evaluate=evaluate,
         runs=runs,
-        requires=(DEM_ENGINE, scene_requirement(SCENE)),
+        requires=(DEM_ENGINE, BONDED_DEM, scene_requirement(SCENE)),
         expected_to_agree=True,
     )
 ]
