@@ -232,6 +232,8 @@ class Engine:
                 "radius": self.r.copy(), "group": self.group.copy()}
         if "sigma" in self.layout.pf:
             snap["stress_proxy"] = s["pf"][:, self.layout.pf["sigma"]].copy()
+            if self.scene.effects["stress_proxy"].values["arrival_threshold"] > 0:
+                snap["stress_arrival_time"] = s["pf"][:, self.layout.pf["t_arrival"]].copy()
         snap["mass"] = self.m.copy()
         if self.n_bonds:
             snap["bond_broken"] = s["bst"][:, 3] != 0.0

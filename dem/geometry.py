@@ -36,8 +36,8 @@ def kink_terrain(slope_deg: float, slope_length: float, floor_length: float,
     """Slope of angle ``slope_deg`` meeting a horizontal floor at the origin.
 
     With ``arc_radius`` > 0 the corner is replaced by a circular arc tangent to
-    both (a chain of ``arc_segments`` segments, tagged "floor" from its lowest point
-    on, "slope" before it) — the Lin et al. (2022) curved transition.
+    both (a part "arc", a chain of ``arc_segments`` segments tagged "other") — the Lin
+    et al. (2022) curved transition; the floor starts where the arc ends.
 
     Examples
     --------
@@ -65,9 +65,10 @@ def kink_terrain(slope_deg: float, slope_length: float, floor_length: float,
     arc = centre + arc_radius * np.column_stack([np.cos(ang), np.sin(ang)])
     arc[0] = p_slope
     arc[-1] = [a, 0.0]
-    slope = np.vstack([top, arc])
+    slope = np.array([top, p_slope])
     floor = np.array([[a, 0.0], [floor_length, 0.0]])
-    return [TerrainPart("slope", slope, "slope"), TerrainPart("floor", floor, "floor")]
+    return [TerrainPart("slope", slope, "slope"), TerrainPart("arc", arc, "other"),
+            TerrainPart("floor", floor, "floor")]
 
 
 # ---------------------------------------------------------------------------------

@@ -416,7 +416,7 @@ def _terrain(table: dict[str, Any] | None, base_dir: str | Path | None) -> list[
     table = dict(table)
     gen = table.get("generator", "kink")
     parts: list[TerrainPart] = []
-    mats = {k: table.pop(k) for k in ("slope", "floor") if isinstance(table.get(k), dict)}
+    mats = {k: table.pop(k) for k in ("slope", "arc", "floor") if isinstance(table.get(k), dict)}
     walls = table.pop("walls", [])
     if gen == "kink":
         t = _take(table, {"generator": "kink", "slope_deg": ..., "slope_length": ...,
@@ -615,7 +615,7 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
                           "on": "slope", "front_distance": None, "drop_height": None,
                           "release_height": None, "gap": 0.0, "speed": 0.0, "origin": None,
                           "angle_deg": 0.0, "bonded": True, "joints": None,
-                          "joint_spacing": None}, where)
+                          "joint_spacing": None, "joint_family": None}, where)
         length = _num(f"{where}.length", t["length"], POS)
         height = _num(f"{where}.height", t["height"], POS)
         rmin = _num(f"{where}.r_min", t["r_min"], POS)
@@ -680,7 +680,68 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
 
 
 def _apply_joints(scene: Scene, gname: str, ptable: dict[str, Any]) -> None:
-    """Joints of a particle set (placeholder until dem.joints lands: no joints)."""
+    """Cut or weaken the bonds of particle set ``gname`` along its declared joints.
+
+    ``joints`` is a named pattern — ``"zhao2018:T1"`` … ``"zhao2018:TJ6"`` (SCENES.md S3;
+    ``joint_spacing`` sets the spacing of the TJ sets) or ``"lin2022:T1"`` … ``"T6"`` (S4)
+    — or a list of tables ``{point = [u, v], dip = "65W", width = 3e-3, strength = 1e6}``
+    in the block frame (u along the length from the front, v up from the base; dip from
+    the block normal, E/W toward the front/rear; no strength = debonded; see
+    :mod:`dem.joints`).  Debonded bonds start broken (initial damage); weakened ones get
+    the joint's tensile strength and cohesion.  TJ phases use their own random stream
+    (seed, 1), so declaring joints does not change the packing.
+    """
+    spec = ptable.get("joints")
+    if spec is None:
+        return
+    where = f"particles.{gname}.joints"
+    from dem.effects.bonds import BP
+    from dem.joints import Joint, apply_joints, lin2022_joints, zhao2018_joints
+
+    frame = scene.frames.get(gname)
+    if frame is None:
+        raise SceneError(f"{where}: joints need a bonded_block particle set")
+    length, height = frame["length"], frame["height"]
+    try:
+        if isinstance(spec, str):
+            family, _, config = spec.partition(":")
+            if not config and ptable.get("joint_family"):
+                family, config = str(ptable["joint_family"]), spec
+            if family == "zhao2018":
+                rng = np.random.default_rng([scene.run.seed, 1])
+                joints = zhao2018_joints(config, length, height, rng=rng,
+                                         spacing=ptable.get("joint_spacing"))
+            elif family == "lin2022":
+                joints = lin2022_joints(config, length, height)
+            else:
+                raise ValueError(f"{spec!r}: valid patterns zhao2018:T1..T6, zhao2018:TJ1..TJ6, "
+                                 "lin2022:T1..T6, or a list of joint tables")
+        else:
+            joints = []
+            for k, jt in enumerate(spec):
+                jt = _take(jt, {"point": ..., "dip": ..., "width": 3e-3, "strength": None,
+                                "cohesion": None, "length": None}, f"{where}[{k}]")
+                base = Joint.from_notation(str(jt["dip"]), tuple(float(c) for c in jt["point"]))
+                joints.append(Joint(base.point, base.dip_deg, base.dip_dir, float(jt["width"]),
+                                    jt["strength"], jt["cohesion"], jt["length"]))
+    except ValueError as err:
+        raise SceneError(f"{where} = {spec!r}: {err}") from None
+    gid = scene.groups[gname]
+    members = np.flatnonzero(scene.particles.group == gid)
+    b = scene.bonds
+    sel = np.flatnonzero(np.isin(b.i, members) & np.isin(b.j, members))
+    li = np.searchsorted(members, b.i[sel])
+    lj = np.searchsorted(members, b.j[sel])
+    res = apply_joints(frame["u"], frame["v"], li, lj, joints, r=scene.particles.radius[members])
+    b.broken0[sel] |= res.debonded
+    st = ~np.isnan(res.strength_override)
+    b.prm[sel[st], BP["sigma_t"]] = res.strength_override[st]
+    co = ~np.isnan(res.cohesion_override)
+    b.prm[sel[co], BP["cohesion"]] = res.cohesion_override[co]
+    frame["joints"] = {"pattern": spec if isinstance(spec, str) else "custom",
+                       "n_joints": len(joints), "n_pieces": int(res.n_pieces),
+                       "n_fragments": int(res.n_fragments),
+                       "initial_damage": float(res.initial_damage)}
 
 
 # -------------------------------------------------------------------- named scenes

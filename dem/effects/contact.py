@@ -59,7 +59,8 @@ class Contact(Effect):
     def code(self, scene: Any) -> dict[str, str]:
         return {
             "pair": (
-                "fn = P_contact_kn * delta + 2.0 * P_contact_zeta * np.sqrt(meff * P_contact_kn) * ddot\n"
+                "sqmk = np.sqrt(meff * P_contact_kn)\n"
+                "fn = P_contact_kn * delta + 2.0 * P_contact_zeta * sqmk * ddot\n"
                 "if fn < 0.0:\n    fn = 0.0\n"
                 "fd = fn - P_contact_kn * delta\n"
                 "acc[ACC_e_damp] += 0.5 * dt * ddot * (nl_xi[k, 1] + fd)\n"

@@ -43,15 +43,17 @@ class Friction(Effect):
 
     def kernel_params(self, scene: Any) -> dict[str, float]:
         kn = scene.effects["contact"].values["stiffness"]
+        # c_t = 2 zeta_t sqrt(m* k_t) = [2 zeta_t sqrt(k_t/k_n)] sqrt(m* k_n): the bracket is
+        # constant and sqrt(m* k_n) is already computed by the contact effect (sqmk)
         return {
             "mu": self.values["mu"],
             "kt": self.values["stiffness_ratio"] * kn,
-            "zeta_t": self.values["damping_ratio"],
+            "ctf": 2.0 * self.values["damping_ratio"] * self.values["stiffness_ratio"] ** 0.5,
         }
 
     def code(self, scene: Any) -> dict[str, str]:
         damp = self.values["damping_ratio"] > 0.0
-        ct = "ct = 2.0 * P_friction_zeta_t * np.sqrt(meff * P_friction_kt)\n" if damp else "ct = 0.0\n"
+        ct = "ct = P_friction_ctf * sqmk\n" if damp else "ct = 0.0\n"
         return {
             "pair": (
                 "xi0 = nl_xi[k, 0]\n"

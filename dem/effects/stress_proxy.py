@@ -17,7 +17,9 @@ from dem.effects.base import Effect, Param
 class StressProxy(Effect):
     """Per-disk stress proxy σ_i (Pa) and its running maximum.
 
-    No parameters; uses the scene's disk thickness.
+    Parameter ``arrival_threshold`` (Pa, default 0 = off): when set, each disk's first
+    time with σ_i above it is kept (snapshot field ``stress_arrival_time``; 0 = not yet),
+    from which the speed of a force front can be fitted (:mod:`dem.analysis`).
 
     Examples
     --------
@@ -26,16 +28,20 @@ class StressProxy(Effect):
     """
 
     name: ClassVar[str] = "stress_proxy"
-    params: ClassVar[dict[str, Param]] = {}
+    params: ClassVar[dict[str, Param]] = {
+        "arrival_threshold": Param("Pa", "record each disk's first time with sigma above this "
+                                   "(0 = off); gives the arrival of a force front", default=0.0,
+                                   lo=0.0),
+    }
     needs: ClassVar[tuple[str, ...]] = ("contact",)
     provides: ClassVar[tuple[str, ...]] = ("particle:stress_proxy", "series:stress_proxy_max")
-    particle_fields: ClassVar[tuple[str, ...]] = ("sp_sum", "zx", "zy", "sigma")
+    particle_fields: ClassVar[tuple[str, ...]] = ("sp_sum", "zx", "zy", "sigma", "t_arrival")
     accumulators: ClassVar[tuple[str, ...]] = ("sigma_max", "sigma_max_x", "sigma_max_y",
                                                "sigma_max_t")
     doc: ClassVar[str] = __doc__ or ""
 
     def kernel_params(self, scene: Any) -> dict[str, float]:
-        return {"thickness": scene.thickness}
+        return {"thickness": scene.thickness, "threshold": self.values["arrival_threshold"]}
 
     def code(self, scene: Any) -> dict[str, str]:
         return {
@@ -57,5 +63,7 @@ class StressProxy(Effect):
                 "        acc[ACC_sigma_max_x] = x[i]\n"
                 "        acc[ACC_sigma_max_y] = y[i]\n"
                 "        acc[ACC_sigma_max_t] = t\n"
+                + ("    if sig > P_stress_proxy_threshold and pf[i, PF_t_arrival] == 0.0:\n"
+                   "        pf[i, PF_t_arrival] = t\n" if self.values["arrival_threshold"] > 0 else "")
             ),
         }
