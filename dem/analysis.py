@@ -749,3 +749,49 @@ def velocity_change(
     if whole is not None:
         out[whole] = one(np.ones(n, bool))
     return out
+
+
+@dataclass(frozen=True)
+class ArrivalFit:
+    """Speed of a front from per-disk arrival times (see :func:`arrival_front_speed`)."""
+
+    speed: float
+    speed_low: float
+    speed_high: float
+    n: int
+    origin: tuple[float, float]
+
+
+def arrival_front_speed(x: ArrayLike, y: ArrayLike, arrival: ArrayLike, *,
+                        origin: tuple[float, float] | None = None,
+                        max_distance: float | None = None) -> ArrivalFit:
+    """Front speed (m/s) from the first-arrival time of each disk (0 = never arrived).
+
+    The distance of each arrived disk from ``origin`` (default: the earliest arrival) is
+    fitted against its arrival time by Theil–Sen (robust to the scatter of a granular
+    front); ``max_distance`` keeps only the disks within that distance (m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 0.1, 50); t = 1e-5 + x / 1000.0
+    >>> round(arrival_front_speed(x, np.zeros(50), t).speed, 6)
+    1000.0
+    """
+    x = _vector("x", x)
+    y = _vector("y", y, x.shape[0])
+    t = _vector("arrival", arrival, x.shape[0])
+    ok = t > 0
+    if np.count_nonzero(ok) < 3:
+        raise ValueError(f"arrival: needs at least 3 disks with an arrival time; got "
+                         f"{int(np.count_nonzero(ok))}")
+    if origin is None:
+        k = int(np.flatnonzero(ok)[np.argmin(t[ok])])
+        origin = (float(x[k]), float(y[k]))
+    d = np.hypot(x - origin[0], y - origin[1])
+    if max_distance is not None:
+        ok &= d <= max_distance
+    from scipy.stats import theilslopes
+
+    slope, _, lo, hi = theilslopes(d[ok], t[ok])
+    return ArrivalFit(float(slope), float(lo), float(hi), int(np.count_nonzero(ok)), origin)

@@ -54,6 +54,7 @@ COMPARES: tuple[str, ...] = (
     "DEM vs analytic",
     "DEM vs paper",
     "DEM vs DEM at higher resolution",
+    "DEM reported (no published values)",
 )
 
 DEFAULT_SEED = 20170605
