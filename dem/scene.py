@@ -758,14 +758,21 @@ def scene_names() -> list[str]:
 
 
 def _set_path(table: dict[str, Any], path: str, value: Any) -> None:
+    """Set ``table[a][b]... = value`` for ``path = "a.b..."``; integer keys index lists."""
     keys = path.split(".")
-    cur = table
+    cur: Any = table
     for k in keys[:-1]:
-        nxt = cur.get(k)
-        if not isinstance(nxt, dict):
+        if isinstance(cur, list) and k.isdigit() and int(k) < len(cur):
+            cur = cur[int(k)]
+            continue
+        nxt = cur.get(k) if isinstance(cur, dict) else None
+        if not isinstance(nxt, dict | list):
             raise SceneError(f"override {path!r}: the scene has no table {k!r}")
         cur = nxt
-    cur[keys[-1]] = value
+    if isinstance(cur, list):
+        cur[int(keys[-1])] = value
+    else:
+        cur[keys[-1]] = value
 
 
 def load_scene(path_or_name: str | Path | dict[str, Any], **overrides: Any) -> Scene:

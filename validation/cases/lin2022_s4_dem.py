@@ -93,7 +93,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
         for label, g in obs["changes"].items():
             detail.append({"config": c, "part": label, "v_before (m/s)": fmt(g.v_before, 4),
                            "v_after (m/s)": fmt(g.v_after, 4), "phi_v": fmt(g.phi_v, 3),
-                           "E_before (J/m)": fmt(g.e_before, 4), "E_after (J/m)": fmt(g.e_after, 4),
+                           "E_before (J/m)": fmt(g.E_before, 4), "E_after (J/m)": fmt(g.E_after, 4),
                            "phi_e": fmt(g.phi_e, 3)})
         detail.append({"config": c, "part": "energies at 'after'",
                        "v_before (m/s)": f"t = {fmt(obs['t_before'], 3)} s",
