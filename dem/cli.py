@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
                           checkpoint_every=info.get("checkpoint_every"))
             _summary(res)
             return 0
-        return getattr(args, "func")(args)
+        return args.func(args)
     except SceneError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

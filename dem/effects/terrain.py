@@ -70,7 +70,7 @@ class Terrain(Effect):
         if not math.isfinite(m):
             return math.inf
         out = math.inf
-        for kn, e in {(float(a), float(b)) for a, b in zip(seg[:, SEG["kn"]], scene.segment_restitution())}:
+        for kn, e in {(float(a), float(b)) for a, b in zip(seg[:, SEG["kn"]], scene.segment_restitution(), strict=True)}:
             out = min(out, contact_time(kn, m, e))
         return out
 

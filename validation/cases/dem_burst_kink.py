@@ -113,7 +113,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     """
     rows = []
     ns = N_PARTICLES[tier]
-    for label, o in SETUPS.items():
+    for label in SETUPS:
         specs = [spec(label, n) for n in ns]
         ref = model(specs[0].overrides, SLOPE_DEG)
         vals = [measured(results[s].payload, s.overrides) for s in specs]

@@ -55,7 +55,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     if len(frags) < 2:
         return [Outcome(NAME, "clasts after impact", len(frags), 2, "-", "disagrees",
                         "the weak joint did not separate two fragments of >= 10 disks")]
-    m1, m2 = float(frags.mass[0]), float(frags.mass[1])
+    m2 = float(frags.mass[1])
     v1, v2 = float(frags.vx[0]), float(frags.vx[1])
     f = float(np.interp(t, res.series["t"], res.series["fragmentation_energy"]))
     model = boost.two_clast(SLOPE_DEG, u, mass, m2, f, MU, gravity=G)
