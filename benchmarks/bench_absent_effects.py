@@ -33,11 +33,26 @@ from dem.neighbours import build_pair_list, build_wall_list
 
 
 @njit(cache=True)
+def _carry(old_start, old_nbr, old_val, new_start, new_nbr):
+    """Per-contact values carried across a rebuild by matching (i, j)."""
+    out = np.zeros(new_nbr.shape[0])
+    for i in range(new_start.shape[0] - 1):
+        for k in range(new_start[i], new_start[i + 1]):
+            for q in range(old_start[i], old_start[i + 1]):
+                if old_nbr[q] == new_nbr[k]:
+                    out[k] = old_val[q]
+                    break
+    return out
+
+
+@njit(cache=True)
 def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, seg, skin,
-                 nl_start, nl_j, wl_start, wl_seg, ref_x, ref_y, acc, status, maxov):
+                 nl_start, nl_j, wl_start, wl_seg, ref_x, ref_y, acc, status, maxov,
+                 nl_fd, wl_fd):
     """Gravity + clamped linear spring-dashpot (disks and terrain), velocity Verlet,
     with the engine's services: NaN and overlap guards, shared-vertex rule, first
-    floor contact, total terrain force.  No friction, no stress proxy."""
+    floor contact, total terrain force, second-order dashpot work (previous dashpot
+    force per contact, carried across rebuilds).  No friction, no stress proxy."""
     n = x.shape[0]
     for it in range(n_steps):
         kick = 0.5 * dt if it == 0 else dt
@@ -53,14 +68,20 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
             if d > dmax:
                 dmax = d
         if np.sqrt(dmax) > 0.5 * skin:
-            nl_start, nl_j = build_pair_list(x, y, r, skin)
-            wl_start, wl_seg = build_wall_list(x, y, r, skin, seg)
+            s0, j0 = build_pair_list(x, y, r, skin)
+            nl_fd = _carry(nl_start, nl_j, nl_fd, s0, j0)
+            nl_start, nl_j = s0, j0
+            w0, k0 = build_wall_list(x, y, r, skin, seg)
+            wl_fd = _carry(wl_start, wl_seg, wl_fd, w0, k0)
+            wl_start, wl_seg = w0, k0
             ref_x[:] = x
             ref_y[:] = y
         ew = 0.0
         wfx = 0.0
         wfy = 0.0
-        for i in range(n):
+        ed = 0.0
+        # descending order: disk i's forces are reset before any pair touches it
+        for i in range(n - 1, -1, -1):
             fx[i] = 0.0
             fy[i] = -m[i] * g
             for kk in range(wl_start[i], wl_start[i + 1]):
@@ -92,15 +113,19 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
                     fn = kw * delta + 2.0 * seg[s, 11] * np.sqrt(m[i] * kw) * ddot
                     if fn < 0.0:
                         fn = 0.0
-                    ew += (fn - kw * delta) * ddot * dt
+                    fd = fn - kw * delta
+                    ew += 0.5 * dt * ddot * (wl_fd[kk] + fd)
+                    wl_fd[kk] = fd
                     fx[i] += fn * nx
                     fy[i] += fn * ny
                     wfx += fn * nx
                     wfy += fn * ny
                     if seg[s, 7] == 1.0 and status[4] < 0:
                         status[4] = it
-        ed = 0.0
-        for i in range(n):
+                elif wl_fd[kk] != 0.0:
+                    if dsq > 0.0:
+                        ew -= 0.5 * dt * wl_fd[kk] * (vx[i] * dx + vy[i] * dy) / np.sqrt(dsq)
+                    wl_fd[kk] = 0.0
             fxi = 0.0
             fyi = 0.0
             for k in range(nl_start[i], nl_start[i + 1]):
@@ -114,18 +139,24 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
                     delta = rs - dist
                     if delta > maxov * min(r[i], r[j]):
                         status[0] = 2
-                    nx = dx / dist
-                    ny = dy / dist
+                    inv = 1.0 / dist
+                    nx = dx * inv
+                    ny = dy * inv
                     ddot = -((vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny)
                     meff = m[i] * m[j] / (m[i] + m[j])
                     fn = kn * delta + 2.0 * zeta * np.sqrt(meff * kn) * ddot
                     if fn < 0.0:
                         fn = 0.0
-                    ed += (fn - kn * delta) * ddot * dt
+                    fd = fn - kn * delta
+                    ed += 0.5 * dt * ddot * (nl_fd[k] + fd)
+                    nl_fd[k] = fd
                     fxi += fn * nx
                     fyi += fn * ny
                     fx[j] -= fn * nx
                     fy[j] -= fn * ny
+                elif nl_fd[k] != 0.0:
+                    ed -= 0.5 * dt * nl_fd[k] * ((vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy) / np.sqrt(dsq)
+                    nl_fd[k] = 0.0
             fx[i] += fxi
             fy[i] += fyi
         acc[0] += ed
@@ -135,7 +166,7 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
     for i in range(n):
         vx[i] += 0.5 * dt * fx[i] * inv_m[i]
         vy[i] += 0.5 * dt * fy[i] * inv_m[i]
-    return nl_start, nl_j, wl_start, wl_seg
+    return nl_start, nl_j, wl_start, wl_seg, nl_fd, wl_fd
 
 
 def _scene(n: int, declared: bool) -> dem.Scene:
@@ -161,7 +192,8 @@ def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
     st = hand.state
     kn = scene.effects["contact"].kernel_params(scene)["kn"]
     zeta = scene.effects["contact"].kernel_params(scene)["zeta"]
-    lists = [st["nl_start"], st["nl_j"], st["wl_start"], st["wl_seg"]]
+    lists = [st["nl_start"], st["nl_j"], st["wl_start"], st["wl_seg"],
+             np.zeros(st["nl_j"].shape[0]), np.zeros(st["wl_seg"].shape[0])]
     acc = np.zeros(4)
     status = np.full(8, -1, dtype=np.int64)
     status[0] = 0
@@ -169,8 +201,8 @@ def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
     def hand_step(k: int) -> None:
         out = hand_advance(k, hand.dt, st["x"], st["y"], st["vx"], st["vy"], st["fx"],
                            st["fy"], hand.r, hand.m, hand.inv_m, hand.g, kn, zeta, hand.seg,
-                           hand.skin, *lists, st["ref_x"], st["ref_y"], acc, status,
-                           scene.run.max_overlap)
+                           hand.skin, *lists[:4], st["ref_x"], st["ref_y"], acc, status,
+                           scene.run.max_overlap, *lists[4:])
         lists[:] = list(out)
 
     # warm up (compile) all three

@@ -290,8 +290,15 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     rotates = lay.pair_friction or lay.wall_friction or "bonds" in names
     per_i = _particle_forces(effects, scene, lay, moving)
     pair_raw = _pair_loop(effects, scene, lay)
-    pair = _localise(pair_raw)
-    disk_loop = _localise("for i in range(n):\n" + _indent(per_i, 4))
+    if pair_raw:
+        # serial kernels fuse the per-disk forces into the pair loop: walking the disks in
+        # descending order, no pair (i' < i, i) has touched disk i yet when its forces are
+        # reset and its body and terrain forces added, and every j > i is already done
+        fused = pair_raw.replace("for i in range(n):\n",
+                                 "for i in range(n - 1, -1, -1):\n" + _indent(per_i, 4), 1)
+        disk_loop, pair = "", _localise(fused)
+    else:
+        disk_loop, pair = _localise("for i in range(n):\n" + _indent(per_i, 4)), ""
     par_pairs = _localise(_chunked_pairs(pair_raw), chunked=True) if pair_raw else ""
     bond_raw = "".join(e.code(scene).get("bond_loop", "") for e in effects)
     bond = _localise(bond_raw)
