@@ -119,21 +119,21 @@ def _slot(effects: list[Any], scene: Any, slot: str, depth: int) -> str:
     return "".join(parts)
 
 
-_ACC_INC = re.compile(r"acc\[ACC_(\w+)\] \+=")
+_ACC_INC = re.compile(r"acc\[ACC_(\w+)\] ([+-])=")
 
 
 def _localise(src: str, chunked: bool = False) -> str:
-    """Wrap a loop so that ``acc[ACC_x] += ...`` accumulates in a local scalar.
+    """Wrap a loop so that ``acc[ACC_x] += ...`` (or ``-=``) accumulates in a local scalar.
 
     Array elements written in a hot loop are reloaded and stored at every iteration
     (the compiler cannot rule out aliasing); a local scalar stays in a register.
     With ``chunked`` the partial sum goes to ``lacc[c, ACC_x]`` (one row per thread
     chunk, summed in a fixed order afterwards, so results do not depend on timing).
     """
-    names = sorted(set(_ACC_INC.findall(src)))
+    names = sorted({name for name, _ in _ACC_INC.findall(src)})
     if not names:
         return src
-    body = _ACC_INC.sub(lambda mt: f"la_{mt.group(1)} +=", src)
+    body = _ACC_INC.sub(lambda mt: f"la_{mt.group(1)} {mt.group(2)}=", src)
     head = "".join(f"la_{k} = 0.0\n" for k in names)
     if chunked:
         tail = "".join(f"lacc[c, ACC_{k}] += la_{k}\n" for k in names)
@@ -191,8 +191,10 @@ def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
         + _indent(vt_src, 12)
         + "            fn = 0.0\n            ft = 0.0\n"
         + _slot(effects, scene, "pair", 12)
-        + "            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
-        "            fxi += fxp\n            fyi += fyp\n"
+        # without friction ft is 0: 0.0 * tx cannot be folded away (IEEE), so do not write it
+        + ("            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
+           if lay.pair_friction else "            fxp = fn * nx\n            fyp = fn * ny\n")
+        + "            fxi += fxp\n            fyi += fyp\n"
         "            fx[j] -= fxp\n            fy[j] -= fyp\n"
         + ("            tqi -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
            if lay.pair_friction else "")
@@ -248,8 +250,9 @@ def _particle_forces(effects: list[Any], scene: Any, lay: KernelLayout, moving: 
         + _indent(vt_src, 8)
         + "        fn = 0.0\n        ft = 0.0\n"
         + _slot(effects, scene, "wall", 8)
-        + "        fxw = fn * nx + ft * tx\n        fyw = fn * ny + ft * ty\n"
-        "        fx[i] += fxw\n        fy[i] += fyw\n"
+        + ("        fxw = fn * nx + ft * tx\n        fyw = fn * ny + ft * ty\n"
+           if lay.wall_friction else "        fxw = fn * nx\n        fyw = fn * ny\n")
+        + "        fx[i] += fxw\n        fy[i] += fyw\n"
         + ("        tq[i] -= r[i] * ft\n" if lay.wall_friction else "")
         + ("        acc[ACC_w_ext] += (fxw * tvx + fyw * tvy) * dt\n" if moving else "")
         + _slot(effects, scene, "wall_after", 8)
