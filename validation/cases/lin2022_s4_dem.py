@@ -6,8 +6,9 @@ reports the mean horizontal velocity and kinetic energy of the front and rear su
 transition, their ratios φ_v = (v_af − v_be)/v_be and φ_e = (E_af − E_be)/E_be, the strain
 (elastic) energy, slip and dashpot dissipation and the broken-bond count.  Our operational
 definitions (the paper's results are withheld): *before* is the last snapshot before any
-disk reaches the arc, *after* the first snapshot with every disk past the arc (or the last
-one); sub-blocks are the disks on either side of the joints in the block frame at t = 0.
+disk reaches the arc, *after* the first snapshot at which the front sub-block's mass
+centre has passed the end of the arc (the front is on the floor; the last snapshot if
+never); sub-blocks are the disks on either side of the joints in the block frame at t = 0.
 
 Checks: the energy balance closes (≤ 1 % of E_0) — expected to agree; the rest is reported.
 """
@@ -63,7 +64,13 @@ def observe(result: Any, config: str) -> dict[str, Any]:
         names[1] = "middle"
     groups = np.array([names[int(p)] for p in part])
     before = next((s for s in reversed(snaps) if np.all(s["x"] + s["radius"] < x_in)), first)
-    after = next((s for s in snaps if np.all(s["x"] - s["radius"] > x_out)), snaps[-1])
+    front = groups == "front"
+    m = first["mass"]
+
+    def front_x(sn: Mapping[str, Any]) -> float:
+        return float(np.sum(m[front] * sn["x"][front]) / np.sum(m[front]))
+
+    after = next((s for s in snaps if front_x(s) > x_out), snaps[-1])
     ch = velocity_change(before["vx"], after["vx"], first["mass"], groups,
                          vy_before=before["vy"], vy_after=after["vy"])
     s = result.series
