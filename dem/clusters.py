@@ -572,7 +572,12 @@ def fit_size_distribution(
     if nf == 0:
         reasons.append("no fragment (no component reaches min_particles); F_D undefined")
     else:
-        fd = float(boost.fragmentation_degree(table.total_mass, table.largest_fragment_mass))
+        # the two masses are sums over the same disks in different orders: clip rounding only
+        largest = table.largest_fragment_mass
+        if largest > table.total_mass * (1.0 + 1e-12):
+            raise ValueError(f"largest fragment mass {largest!r} kg exceeds the total mass "
+                             f"{table.total_mass!r} kg")
+        fd = float(boost.fragmentation_degree(table.total_mass, min(largest, table.total_mass)))
     wfit: WeibullFit | None = None
     ffit: FractalFit | None = None
     if nf < 3:

@@ -203,6 +203,14 @@ class Engine:
         fric = sum(acc[idx[k]] for k in ("e_fric", "e_fric_wall") if k in idx)
         rec["dissipated_damping"] = float(damp)
         rec["dissipated_friction"] = float(fric)
+        # the parts, as the kernel keeps them
+        for name, key in (("dissipated_dashpot_pairs", "e_damp"),
+                          ("dissipated_dashpot_terrain", "e_damp_wall"),
+                          ("dissipated_local_damping", "e_local"),
+                          ("dissipated_friction_pairs", "e_fric"),
+                          ("dissipated_friction_terrain", "e_fric_wall")):
+            if key in idx:
+                rec[name] = float(acc[idx[key]])
         rec["dissipated"] = float(damp + fric)
         if "e_frag" in idx:
             broken = float(np.count_nonzero(s["bst"][:, 3]))

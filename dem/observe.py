@@ -11,7 +11,10 @@ Series (SI units)
 ``kinetic`` (translational + rotational, J), ``kinetic_rot`` (J); ``potential``
 (Σ m g y, J; zero without gravity); ``elastic`` (energy in contact springs, J);
 ``dissipated`` (dashpot + friction work, accumulated directly, J) and its parts
-``dissipated_damping``, ``dissipated_friction``; ``w_ext`` (work done by a moving
+``dissipated_damping`` (dashpots + local damping), ``dissipated_friction`` and the finer
+``dissipated_dashpot_pairs``, ``dissipated_dashpot_terrain``, ``dissipated_local_damping``,
+``dissipated_friction_pairs``, ``dissipated_friction_terrain`` (present when the effect
+is); ``w_ext`` (work done by a moving
 terrain, J, only with base shaking); ``stress_proxy_max`` (largest σ_i at the
 sample, Pa, only with the stress proxy); ``px_<group>``, ``py_<group>`` per
 particle set; ``terrain_fx``, ``terrain_fy`` (total terrain force on the disks, N).
@@ -151,7 +154,8 @@ class Result:
         return dict(self.meta["stress_proxy_peak"])
 
     def energy_balance(self) -> dict[str, np.ndarray]:
-        """Terms of E_0 + W_ext = E_p + E_k + E_el + E_frag + E_diss and the relative residual.
+        """Terms of E_0 + W_ext = E_p + E_k + E_el + E_frag + E_diss and the relative residual
+        (E_frag counts only with the bonds effect).
 
         ``residual`` is (E_p + E_k + E_el + E_diss − W_ext − E_0) / E_scale with E_scale
         = |E_0| + max|W_ext| + max E_k (so a scene starting at rest is still scaled).

@@ -55,6 +55,7 @@ COMPARES: tuple[str, ...] = (
     "DEM vs paper",
     "DEM vs DEM at higher resolution",
     "DEM reported (no published values)",
+    "DEM self-consistency",
 )
 
 DEFAULT_SEED = 20170605

@@ -204,13 +204,13 @@ class BaseShaking(Effect):
         "vertical_ratio": Param("-", "vertical/horizontal peak ratio", default=0.5, lo=0.0),
         "seed": Param("-", "random seed of the synthetic record", default=1.0, lo=0.0),
         "start": Param("s", "time at which the shaking starts", default=0.0, lo=0.0),
-        "azimuth_deg": Param("deg", "sliding azimuth (clockwise from north) for 3-component "
-                             "records", default=0.0, lo=0.0, hi=360.0, hi_open=True),
     }
     needs: ClassVar[tuple[str, ...]] = ("terrain",)
     provides: ClassVar[tuple[str, ...]] = ("terrain_motion", "series:w_ext")
     accumulators: ClassVar[tuple[str, ...]] = ("w_ext",)
-    options_allowed: ClassVar[tuple[str, ...]] = ("record", "base_dir")
+    # azimuth_deg is an option without a default: a three-component record without it is
+    # refused (read_record) instead of silently projected with theta = 0
+    options_allowed: ClassVar[tuple[str, ...]] = ("record", "base_dir", "azimuth_deg")
     moves_terrain: ClassVar[bool] = True
     doc: ClassVar[str] = __doc__ or ""
 
@@ -218,6 +218,9 @@ class BaseShaking(Effect):
         rec = self.options.get("record", "synthetic")
         if not isinstance(rec, str):
             raise SceneError(f"effects.base_shaking.record = {rec!r}: expected 'synthetic' or a path")
+        az = self.options.get("azimuth_deg")
+        if az is not None:
+            Param("deg", "", lo=0.0, hi=360.0, hi_open=True).check("effects.base_shaking.azimuth_deg", az)
         if self.values["f_max"] <= self.values["f_min"]:
             raise SceneError(
                 f"effects.base_shaking.f_max = {self.values['f_max']}: must exceed f_min = "
@@ -240,7 +243,8 @@ class BaseShaking(Effect):
         path = Path(rec)
         if not path.is_absolute() and self.options.get("base_dir"):
             path = Path(self.options["base_dir"]) / path
-        return read_record(path, v["azimuth_deg"])
+        az = self.options.get("azimuth_deg")
+        return read_record(path, None if az is None else float(az))
 
     def table(self) -> np.ndarray:
         """Shake table (rows t, ux, uy, vx, vy) in simulation time."""

@@ -324,7 +324,7 @@ CASES = [
         claim="The shaken bonded DEM of the Tangjia scene conserves energy including the work "
         "of the moving terrain (E_0 + W_ext = E_p + E_k + E_el + E_frag + E_diss to 1 %), "
         "and reports the study's observables.",
-        compares="DEM vs analytic",
+        compares="DEM self-consistency",
         evaluate=evaluate,
         runs=runs,
         requires=(BONDED_DEM, scene_requirement(CI_SCENE, "issue 8")),

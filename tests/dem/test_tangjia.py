@@ -1,0 +1,183 @@
+"""The Tangjia scenes (S5): profile, micro-parameters, placement, shaking input, energy balance."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import boost
+import dem
+from dem.effects.base import SceneError
+from dem.effects.base_shaking import read_record
+from validation.cases import tangjia_s5
+from validation.reference import ref
+
+TABLE = "tangjia2020_inputs"
+
+
+@pytest.fixture(scope="module")
+def ci() -> dem.Scene:
+    return dem.load_scene("s5_tangjia_ci")
+
+
+@pytest.fixture(scope="module")
+def study() -> dem.Scene:
+    return dem.load_scene("s5_tangjia")
+
+
+# ------------------------------------------------------------------------------ profile
+def test_profile_is_built_from_the_tabulated_source_geometry() -> None:
+    p = tangjia_s5.profile()
+    head = ref(TABLE, "head_scarp_elevation", zone="S-Ia").value
+    toe = ref(TABLE, "rupture_toe_elevation", zone="S-Ia").value
+    beta = ref(TABLE, "source_mean_slope", zone="S-Ia").value
+    assert p[0].tolist() == [0.0, head]
+    assert head - toe == ref(TABLE, "height_difference", zone="S-Ia").value
+    # first segment: the source slope at the mean slope; the toe is where it meets the
+    # 10 deg valley line (the break is smoothed by an arc between them)
+    assert math.degrees(math.atan2(p[0, 1] - p[1, 1], p[1, 0] - p[0, 0])) == pytest.approx(beta)
+    grads = tangjia_s5.local_gradient_deg(0.5 * (p[1:, 0] + p[:-1, 0]), p)
+    assert grads[-2] == pytest.approx(10.0) and grads[-1] == pytest.approx(8.0)
+    assert np.all(np.diff(grads) < 0)                    # the arc flattens monotonically
+    x_toe = (head - toe) / math.tan(math.radians(beta))
+    z_valley = p[-2, 1] + (p[-2, 0] - x_toe) * math.tan(math.radians(10.0))
+    assert z_valley == pytest.approx(toe, abs=1e-3)
+
+
+# ------------------------------------------------------------------------------ scenes
+def test_micro_parameters_match_the_study_in_both_scenes(ci: dem.Scene, study: dem.Scene) -> None:
+    v = lambda q: ref(TABLE, q).value  # noqa: E731
+    for sc in (ci, study):
+        e = sc.effects
+        assert sc.thickness == 1.0
+        assert e["contact"].values["stiffness"] == v("effective_contact_modulus") * sc.thickness
+        assert e["terrain"].values["stiffness"] == v("effective_contact_modulus") * sc.thickness
+        assert e["friction"].values["mu"] == v("friction_ball_ball")
+        assert e["terrain"].values["friction"] == v("friction_ball_wall")
+        assert e["friction"].values["stiffness_ratio"] == pytest.approx(1 / v("kn_over_ks"))
+        assert e["terrain"].values["stiffness_ratio"] == pytest.approx(1 / v("kn_over_ks"))
+        b = e["bonds"].values
+        assert b["young_modulus"] == v("bond_effective_modulus")
+        assert b["stiffness_ratio"] == v("bond_kn_over_ks")
+        assert b["radius_multiplier"] == v("radius_multiplier")
+        assert b["friction_angle_deg"] == v("bond_friction_angle")
+        ucs = boost.rock_mass_ucs(v("intact_sandstone_ucs"), v("hoek_brown_S"))
+        assert b["tensile_strength"] == b["cohesion"] == v("bond_tensile_strength")
+        assert b["tensile_strength"] == pytest.approx(ucs, rel=2e-3)
+        assert float(np.unique(sc.particles.density)[0]) == v("particle_density")
+        r = sc.particles.radius
+        assert r.max() / r.min() == pytest.approx(v("rmax_over_rmin"), rel=0.01)
+        s = e["base_shaking"].values
+        assert s["duration"] == v("shaking_duration")
+        assert e["base_shaking"].options.get("record", "synthetic") == "synthetic"
+        assert sc.run.duration >= s["duration"]
+    assert 2 * study.particles.radius.min() >= v("min_disk_diameter") - 1e-9
+    assert study.n_particles == pytest.approx(v("disks_left_stream"), rel=0.02)
+    assert ci.n_particles <= 2000
+    # CI mapping: radii x 2.45, same block
+    assert ci.raw["particles"]["mass"]["r_min"] == pytest.approx(
+        2.45 * study.raw["particles"]["mass"]["r_min"])
+    for k in ("length", "height", "origin", "angle_deg"):
+        assert ci.raw["particles"]["mass"][k] == study.raw["particles"]["mass"][k]
+
+
+def test_mass_sits_on_the_source_slope_without_overlap(ci: dem.Scene) -> None:
+    p = ci.particles
+    b = math.radians(53.0)
+    # signed clearance of every disk above the 53 deg line through the head scarp
+    gap = p.x * math.sin(b) + (p.y - 1605.0) * math.cos(b) - p.radius
+    assert gap.min() == pytest.approx(0.05, abs=2e-3)
+    # the whole mass lies above the straight part of the slope, below the head scarp
+    prof = tangjia_s5.profile()
+    assert p.x.max() < prof[-1, 0] and (p.y + p.radius).max() < 1605.0
+    s_along = (p.x * math.cos(b) - (p.y - 1605.0) * math.sin(b))  # distance down the slope
+    assert s_along.max() < math.hypot(*(prof[1] - prof[0]))      # front above the arc start
+    assert ci.dt < ci.dt_critical() and ci.bonds.n > 2 * ci.n_particles
+
+
+# ------------------------------------------------------------------------------ records
+def _write(tmp: Path, name: str, text: str) -> Path:
+    p = tmp / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize(("text", "match"), [
+    ("t,ax,ay\n0,0,0\n0.01,1,1\n", "header"),
+    ("time,ax\n0,0\n0.01,1\n", "header"),
+    ("time,ax,ay\n0,0,0\n0.01,abc,1\n0.02,0,0\n", "not a number"),
+    ("time,ax,ay\n0,0,0\n0.01,nan,1\n0.02,0,0\n", "non-finite"),
+    ("time,ax,ay\n0,0,0\n0.01,1\n0.02,0,0\n", "expected 3 columns"),
+    ("time,ax,ay\n0,0,0\n0.01,1,1\n0.03,0,0\n", "evenly spaced"),
+    ("time,ax,ay\n0,0,0\n0.01,1,1\n0.01,0,0\n", "increase strictly"),
+    ("time,ax,ay\n0,0,0\n", "at least two samples"),
+    ("# only a comment\n", "at least two samples"),
+])
+def test_read_record_rejects_malformed_files(tmp_path: Path, text: str, match: str) -> None:
+    p = _write(tmp_path, "rec.csv", text)
+    with pytest.raises(SceneError, match=match) as err:
+        read_record(p)
+    assert "rec.csv" in str(err.value)
+
+
+def test_read_record_three_components_need_the_azimuth(tmp_path: Path) -> None:
+    p = _write(tmp_path, "rec3.csv", "time,a_ew,a_ns,a_v\n0,0,0,0\n0.01,1.0,2.0,0.5\n0.02,0,0,0\n")
+    with pytest.raises(SceneError, match="azimuth_deg is missing"):
+        read_record(p)
+    t, ax, ay = read_record(p, azimuth_deg=30.0)
+    th = math.radians(30.0)
+    assert ax[1] == pytest.approx(1.0 * math.sin(th) + 2.0 * math.cos(th))
+    assert ay.tolist() == [0.0, 0.5, 0.0]
+
+
+def test_read_record_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(SceneError, match="file not found"):
+        read_record(tmp_path / "nope.csv")
+
+
+def test_a_user_record_replaces_the_synthetic_one(tmp_path: Path) -> None:
+    t = np.arange(0.0, 2.0001, 0.01)
+    rows = "\n".join(f"{a:.2f},{math.sin(2 * math.pi * a):.6f},0" for a in t)
+    p = _write(tmp_path, "station.csv", "# a two-component record\ntime,ax,ay\n" + rows + "\n")
+    sc = dem.load_scene("s5_tangjia_ci", record=str(p), duration=0.01)
+    tab = sc.effects["base_shaking"].table()
+    assert tab[-1, 0] == pytest.approx(2.0) and tab.shape[0] == t.size
+    bad = _write(tmp_path, "bad.csv", "time,ax,ay\n0,0,0\n0.01,x,0\n0.02,0,0\n")
+    with pytest.raises(SceneError, match="not a number"):
+        dem.load_scene("s5_tangjia_ci", record=str(bad), duration=0.01)
+
+
+# ------------------------------------------------------------------------------ energy
+def test_energy_balance_with_w_ext_closes_on_the_ci_scene() -> None:
+    """A shortened CI run with strong shaking (PGA 10 m/s², a 2 s record) for 1.5 s."""
+    sc = dem.load_scene("s5_tangjia_ci", duration=1.5, pga=10.0,
+                        effects__base_shaking__duration=2.0)
+    r = dem.run(sc, progress=False)
+    ep = tangjia_s5.energy_partition(r)
+    assert abs(ep["W_ext"]) > 0.0
+    assert abs(ep["residual_converted"]) <= 0.01        # strict: of dE_p + W_ext
+    assert abs(ep["residual_e0"]) <= 0.01               # the issue's E_0 + W_ext
+    assert abs(r.energy_balance()["residual"][-1]) <= 0.01
+
+
+def test_w_ext_alone_balances() -> None:
+    """Gravity off, the mass set down on the slope: the moving terrain is the only input."""
+    ov = dict(tangjia_s5.WEXT.overrides)
+    ov["duration"] = 1.0
+    r = dem.run(dem.load_scene("s5_tangjia_ci", **ov), progress=False)
+    ep = tangjia_s5.energy_partition(r, datum=0.0)
+    assert ep["W_ext"] > 0.0
+    assert abs(ep["residual"]) <= 0.01 * ep["W_ext"]
+
+
+def test_inlined_profile_is_the_shipped_file_and_a_file_replaces_it(ci: dem.Scene) -> None:
+    from importlib import resources
+
+    p = tangjia_s5.profile()
+    assert np.allclose(np.asarray(ci.raw["terrain"]["points"]), p, atol=1e-4)
+    path = str(resources.files("dem.scenes") / "tangjia_profile.csv")
+    again = dem.load_scene("s5_tangjia_ci", terrain__file=path)
+    assert np.allclose(again.segment_table(), ci.segment_table(), atol=1e-4)
