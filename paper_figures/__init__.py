@@ -63,6 +63,7 @@ FIGURES: dict[str, str] = {
     "lin_velocity_change": "front/rear sub-block velocity change vs joint strength [Lin 2022 Fig. 6] (needs s4_lin2022)",
     "accuracy_cost": "accuracy-cost Pareto plot (validation.accuracy_cost)",
     "impact_animation": "GIF animation of one S1 impact coloured by stress proxy",
+    "tangjia": "S5 Tangjia: damage, fragmentation energy, fragments and temperatures over time (needs s5_tangjia_ci)",
 }
 
 
@@ -71,8 +72,8 @@ def names() -> list[str]:
 
     Examples
     --------
-    >>> len(names())
-    15
+    >>> len(names()) >= 15
+    True
     """
     return list(FIGURES)
 

@@ -25,7 +25,7 @@ from validation.core import Case, Outcome, RunSpec, fmt
 
 NAME = "lin2022_s4_dem"
 SCENE = {"fast": "s4_lin2022", "full": "s4_lin2022_study"}
-CONFIGS = {"fast": ("T1", "T4"), "full": ("T1", "T2", "T3", "T4", "T5", "T6")}
+CONFIGS = {"fast": ("T1", "T3", "T4", "T6"), "full": ("T1", "T2", "T3", "T4", "T5", "T6")}
 SLOPE_DEG = 30.0
 
 
@@ -35,17 +35,27 @@ def runs(tier: str) -> list[RunSpec]:
     Examples
     --------
     >>> [s.overrides["config"] for s in runs("fast")]
-    ['T1', 'T4']
+    ['T1', 'T3', 'T4', 'T6']
     """
     return [RunSpec(SCENE[tier], {"config": c}) for c in CONFIGS[tier]]
 
 
 def _arc_ends(scene_table: Mapping[str, Any]) -> tuple[float, float]:
-    import dem
+    """x (m) where the curved transition starts and ends (tangent points at a = R tan(β/2)
+    from the corner, :func:`dem.geometry.kink_terrain`); the kink (0, 0) without an arc.
 
-    scene = dem.load_scene(dict(scene_table))
-    arc = next(p for p in scene.terrain if p.name == "arc")
-    return float(arc.points[0, 0]), float(arc.points[-1, 0])
+    Examples
+    --------
+    >>> [round(v, 6) for v in _arc_ends({"terrain": {"slope_deg": 90.0, "arc_radius": 1.0}})]
+    [-0.0, 1.0]
+    """
+    t = scene_table.get("terrain") or {}
+    radius = float(t.get("arc_radius", 0.0))
+    if radius <= 0.0:
+        return 0.0, 0.0
+    b = np.radians(float(t["slope_deg"]))
+    a = radius * np.tan(b / 2.0)
+    return float(-a * np.cos(b)), float(a)
 
 
 def observe(result: Any, config: str) -> dict[str, Any]:

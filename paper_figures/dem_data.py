@@ -1,0 +1,235 @@
+"""Which DEM runs the figures use, and how they are fetched (cache first) or injected.
+
+S1 figures use exactly the runs of the validation case ``dem_s1_kink`` (so the main job's
+cache serves them); the stress snapshots use one S1 run with a short snapshot interval.  The
+bonded scenes of issue 4 are used when ``dem.scene_names()`` lists them.
+
+Injected data (``make(..., data=...)``) is normalised by :func:`normalise` to
+``{scene_name: {key: Result}}`` with ``key`` the slope angle (deg) or the configuration name.
+
+Examples
+--------
+>>> [s.overrides["slope_deg"] for s in s1_specs("fast")]
+[40.0, 60.0, 80.0]
+>>> stress_spec("fast").overrides["run__snapshot_interval"]
+0.05
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from paper_figures.core import (
+    FigureUnavailable,
+    RunLog,
+    load_runs,
+    require_scene,
+    scene_available,
+    slope_of,
+)
+
+__all__ = [
+    "S1", "S2", "S3", "S4", "s1_specs", "stress_spec", "s2_specs", "s3_specs", "s4_specs",
+    "normalise", "scene_runs", "ordered", "key_label", "stress_run", "S2_SLOPES", "S3_CONFIGS", "S4_CONFIGS",
+    "LIN_JOINT_STRENGTH_PA",
+]
+
+S1, S2, S3, S4 = "s1_kink", "s2_zhao2017", "s3_zhao2018", "s4_lin2022"
+STRESS_SLOPE_DEG = 60.0
+STRESS_SNAPSHOT_INTERVAL = 0.05  # s
+S2_SLOPES = {"fast": (50.0, 70.0, 90.0), "full": (40.0, 50.0, 60.0, 70.0, 80.0, 90.0)}
+S3_CONFIGS = {"fast": ("T1", "T2", "T4", "TJ1"),
+              "full": ("T1", "T2", "T3", "T4", "T5", "T6", "TJ1", "TJ2", "TJ3", "TJ4", "TJ5", "TJ6")}
+S4_CONFIGS = {"fast": ("T1", "T3", "T4", "T6"), "full": ("T1", "T2", "T3", "T4", "T5", "T6")}
+#: Lin et al. 2022 joint tensile strengths (SCENES.md S4), Pa; joints per configuration
+LIN_JOINT_STRENGTH_PA = {"T1": 0.0, "T2": 4.39e6, "T3": 8.61e6, "T4": 0.0, "T5": 4.39e6, "T6": 8.61e6}
+LIN_N_JOINTS = {"T1": 1, "T2": 1, "T3": 1, "T4": 2, "T5": 2, "T6": 2}
+
+
+def s1_specs(tier: str) -> list[Any]:
+    """The S1 runs of the validation case ``dem_s1_kink`` (one per slope angle).
+
+    Examples
+    --------
+    >>> len(s1_specs("full"))
+    6
+    """
+    from validation.cases import dem_s1_kink
+
+    return list(dem_s1_kink.runs(tier))
+
+
+def stress_spec(tier: str) -> Any:
+    """The S1 run of the stress snapshots and the animation (β = 60°, snapshots every 0.05 s).
+
+    Examples
+    --------
+    >>> stress_spec("fast").scene
+    's1_kink'
+    """
+    from validation.cases import dem_s1_kink
+    from validation.core import RunSpec
+
+    return RunSpec(S1, {"slope_deg": STRESS_SLOPE_DEG, "n_particles": dem_s1_kink.N_PARTICLES[tier],
+                        "run__snapshot_interval": STRESS_SNAPSHOT_INTERVAL})
+
+
+def s2_specs(tier: str) -> list[Any]:
+    """S2 runs: those of the validation case ``zhao2017_s2_dem`` once it declares them, else one
+    per slope of :data:`S2_SLOPES` (override ``slope_deg``, issue 4's API).
+
+    Examples
+    --------
+    >>> all(s.scene == "s2_zhao2017" and "slope_deg" in s.overrides for s in s2_specs("fast"))
+    True
+    """
+    from validation.core import RunSpec
+
+    try:
+        from validation.cases import zhao2017_s2_dem
+
+        declared = [s for s in zhao2017_s2_dem.runs(tier) if s.scene == S2]
+    except Exception:
+        declared = []
+    return declared or [RunSpec(S2, {"slope_deg": b}) for b in S2_SLOPES[tier]]
+
+
+def s3_specs(tier: str) -> list[Any]:
+    """S3 runs, one per configuration (override ``config``, issue 4's API).
+
+    Examples
+    --------
+    >>> [s.overrides["config"] for s in s3_specs("fast")]
+    ['T1', 'T2', 'T4', 'TJ1']
+    """
+    from validation.core import RunSpec
+
+    return [RunSpec(S3, {"config": c}) for c in S3_CONFIGS[tier]]
+
+
+def s4_specs(tier: str) -> list[Any]:
+    """S4 runs (override ``config``): fast T1, T3, T4, T6 (joint strength 0 and 8.61 MPa, one
+    and two joints); full T1-T6.
+
+    Examples
+    --------
+    >>> len(s4_specs("fast")), len(s4_specs("full"))
+    (4, 6)
+    """
+    from validation.core import RunSpec
+
+    return [RunSpec(S4, {"config": c}) for c in S4_CONFIGS[tier]]
+
+
+def _is_result(x: Any) -> bool:
+    return hasattr(x, "series") and hasattr(x, "snapshots")
+
+
+def normalise(data: Any, default_scene: str) -> dict[str, dict[Any, Any]] | None:
+    """Injected data as ``{scene: {key: Result}}``; None when nothing was injected.
+
+    Accepts a single Result (keyed by its slope), ``{key: Result}`` (for ``default_scene``)
+    or ``{scene: {key: Result}}``.
+
+    Examples
+    --------
+    >>> normalise(None, "s1_kink") is None
+    True
+    >>> class R:
+    ...     series, snapshots, scene = {}, [], {"terrain": {"slope_deg": 50.0}}
+    >>> normalise(R(), "s1_kink")["s1_kink"].keys()
+    dict_keys([50.0])
+    """
+    if data is None:
+        return None
+    if _is_result(data):
+        return {default_scene: {slope_of(data): data}}
+    if isinstance(data, Mapping):
+        if all(_is_result(v) for v in data.values()):
+            return {default_scene: dict(data)}
+        if all(isinstance(v, Mapping) for v in data.values()):
+            return {str(k): dict(v) for k, v in data.items()}
+    raise TypeError("data must be a Result, {key: Result} or {scene: {key: Result}}; "
+                    f"got {type(data).__name__}")
+
+
+def ordered(runs: Mapping[Any, Any]) -> list[tuple[Any, Any]]:
+    """Items of ``{key: Result}`` with numeric keys ascending, then string keys in given order.
+
+    Examples
+    --------
+    >>> [k for k, _ in ordered({80.0: 1, 40.0: 2, "T2": 3, "T1": 4})]
+    [40.0, 80.0, 'T2', 'T1']
+    """
+    nums = sorted((k, v) for k, v in runs.items() if isinstance(k, (int, float)))
+    return nums + [(k, v) for k, v in runs.items() if not isinstance(k, (int, float))]
+
+
+def key_label(key: Any) -> str:
+    """Legend label of a run key: ``"β = 60°"`` for a slope, the configuration name otherwise.
+
+    Examples
+    --------
+    >>> key_label(60.0), key_label("TJ1")
+    ('β = 60°', 'TJ1')
+    """
+    return f"β = {key:g}°" if isinstance(key, (int, float)) else str(key)
+
+
+def _key(spec: Any) -> Any:
+    o = spec.overrides
+    if "config" in o:
+        return o["config"]
+    return float(o["slope_deg"]) if "slope_deg" in o else spec.label()
+
+
+def scene_runs(scene: str, specs: list[Any] | None, data: dict[str, dict[Any, Any]] | None,
+               cache: Path | None, log: RunLog, *, tier: str = "fast",
+               required: bool = True) -> dict[Any, Any] | None:
+    """``{key: Result}`` of ``scene``: injected, or from the cache/sweep.
+
+    With injected data only the injected runs are used (no DEM run).  Without, a missing
+    scene raises :class:`FigureUnavailable` when ``required``, else returns None.
+
+    Examples
+    --------
+    >>> scene_runs("s9_none", [], None, None, RunLog(), required=False) is None
+    True
+    """
+    if data is not None:
+        log.injected = True
+        runs = data.get(scene)
+        if runs is None and required:
+            raise FigureUnavailable(f"no data for scene {scene!r} was injected")
+        return runs
+    if not scene_available(scene):
+        if required:
+            require_scene(scene)
+        return None
+    if specs is None:
+        raise ValueError("specs needed when no data is injected")
+    res = load_runs(specs, cache, log, tier=tier)
+    return {_key(s): res[s] for s in specs}
+
+
+def stress_run(tier: str, cache: Path | None, data: Any, log: RunLog) -> Any:
+    """The stress-snapshot S1 run (injected Result, or from the cache/sweep).
+
+    Examples
+    --------
+    >>> class R:
+    ...     series, snapshots, scene = {}, [], {}
+    >>> r = R(); stress_run("fast", None, r, RunLog()) is r
+    True
+    """
+    if data is not None:
+        log.injected = True
+        if _is_result(data):
+            return data
+        d = normalise(data, S1)
+        assert d is not None
+        return next(iter(d[S1].values()))
+    spec = stress_spec(tier)
+    return load_runs([spec], cache, log, tier=tier)[spec]

@@ -1,0 +1,122 @@
+"""Tangjia Valley S5 (2D, synthetic profile): fragmentation, temperatures and energy over time.
+
+One run: the 10 s CI run of the validation case ``tangjia_s5`` (scene ``s5_tangjia_ci``;
+both tiers — the study-size run is made by ``examples/tangjia_run.py``, not here).  (a) damage
+ratio and fragmentation energy vs time; (b) fragment count (≥ 10 disks) and F_D vs time;
+(c) mass-weighted granular temperatures T_v and T_R; (d) energy partition at the end
+(fractions of ΔE_p + W_ext).  No published Tangjia curves are drawn: they are not given.
+
+Examples
+--------
+>>> import tempfile
+>>> from pathlib import Path
+>>> from paper_figures.synthetic import kink_result
+>>> [p.suffix for p in make(Path(tempfile.mkdtemp()), data=kink_result(60.0, n=6, bonded=True))]
+['.png', '.pdf', '.txt']
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from paper_figures import style
+from paper_figures.core import RunLog, check_tier, command_line, load_runs
+
+NAME = "tangjia"
+
+
+def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
+         data: Any = None) -> list[Path]:
+    """Draw the four panels; write PNG, PDF and caption.
+
+    Parameters
+    ----------
+    out_dir : Path
+    tier : {"fast", "full"}
+    cache : Path, optional
+        Run cache (default the validation job's).
+    data : dem.Result, optional
+        The run to show instead (tests).
+
+    Returns
+    -------
+    list of Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> make(Path(tempfile.mkdtemp()))  # doctest: +SKIP
+    """
+    from validation.cases.tangjia_s5 import MAIN, energy_partition, snapshot_observables
+
+    check_tier(tier)
+    log = RunLog()
+    if data is not None:
+        r, log.injected = data, True
+    else:
+        r = load_runs([MAIN], cache, log, tier=tier)[MAIN]
+    s = r.series
+    t = np.asarray(s["t"])
+    obs = [snapshot_observables(r, sn, fits=True) for sn in r.snapshots]
+    ts = np.array([o["t"] for o in obs])
+    ep = energy_partition(r, datum=0.0)
+    parts = [("kinetic", "kinetic"), ("friction", "friction"),
+             ("dashpots +\nlocal damping", "damping"), ("fragmentation", "fragmentation")]
+    with style.figure_style():
+        fig, axs = style.subplots(2, 2, width=style.DOUBLE_COLUMN, height=4.8)
+        ax = axs[0, 0]
+        ax.plot(t, s["damage"], color=style.COLORS[0], label="damage ratio D")
+        ax.set_ylabel("damage ratio D (–)")
+        ax2 = ax.twinx()
+        ax2.plot(t, np.asarray(s["fragmentation_energy"]) / 1e6, color=style.COLORS[1],
+                 label="E$_{frag}$")
+        ax2.set_ylabel("fragmentation energy (MJ)")
+        ax.set_xlabel("time t (s)")
+        style.panel_label(ax, "a")
+        bx = axs[0, 1]
+        bx.plot(ts, [o["n_fragments"] for o in obs], "o-", ms=2.5, color=style.COLORS[2],
+                label="fragments (≥ 10 disks)")
+        bx.plot(ts, [o["F_D"] if o["F_D"] is not None else np.nan for o in obs], "s-", ms=2.5,
+                color=style.COLORS[3], label="F$_D$ = M / m$_{max}$")
+        if any(o["n_fragments"] > 0 for o in obs):
+            bx.set_yscale("log")
+        bx.set_xlabel("time t (s)")
+        bx.legend(loc="upper left")
+        style.panel_label(bx, "b")
+        cx = axs[1, 0]
+        cx.plot(ts, [o["T_v"] for o in obs], color=style.COLORS[0], label="T$_v$ (m²/s²)")
+        cx.plot(ts, [o["T_R"] for o in obs], color=style.COLORS[1], label="T$_R$ (1/s²)")
+        cx.set_xlabel("time t (s)")
+        cx.set_ylabel("granular temperature")
+        cx.legend(loc="upper left")
+        style.panel_label(cx, "c")
+        dx = axs[1, 1]
+        vals = [ep[f"{k}_fraction"] for _, k in parts]
+        dx.bar(range(len(parts)), vals, color=style.COLORS[: len(parts)])
+        dx.set_xticks(range(len(parts)), [lab for lab, _ in parts], rotation=15, fontsize=6.5)
+        if all(v > 0 for v in vals):
+            dx.set_yscale("log")
+        dx.set_ylabel("fraction of ΔE$_p$ + W$_{ext}$ (–)")
+        style.panel_label(dx, "d")
+        fig.suptitle(f"{r.meta.get('scene_name', 'run')}: ΔE$_p$ = {ep['released_potential']:.3g} J, "
+                     f"W$_{{ext}}$ = {ep['W_ext']:.3g} J, residual "
+                     f"{ep['residual_converted']:.1e}", fontsize=8)
+        paths = style.save(fig, out_dir, NAME)
+    paths.append(style.write_caption(
+        out_dir, NAME, title="Tangjia Valley S5: fragmentation, granular temperature and energy "
+        "partition over time (2D bonded DEM, synthetic profile and record)",
+        shows=("Run of scene s5_tangjia_ci (radii x 2.45 of the study scene), first 10 s. (a) "
+               "damage ratio (broken / initial bonds) and fragmentation energy (elastic energy of "
+               "the bonds at breakage) vs time; (b) number of fragments of >= 10 bonded disks "
+               "and the degree of fragmentation F_D = M/m_max; (c) mass-weighted granular "
+               "temperatures about the local rigid-body motion in neighbourhoods of 5 d50 "
+               "(dem.granular); (d) energy partition at the end as fractions of the released "
+               "potential energy plus the work of the shaking terrain; 'dashpots + local "
+               "damping' is one term in the engine. No published curves: the study's results "
+               "are not given to rockboost."),
+        data=log.text(),
+        command=command_line(NAME, tier, cache, out_dir)))
+    return paths
