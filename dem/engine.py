@@ -116,11 +116,12 @@ class Engine:
         # it keeps its initial velocity (fixed when that is zero)
         st["status"][ST_FIRST_FLOOR_STEP] = -1
         st["nl_start"], st["nl_j"] = build_pair_list(st["x"], st["y"], self.r, self.skin)
-        # contact history: column 0 tangential spring (m), column 1 previous dashpot force (N)
-        st["nl_xi"] = np.zeros((st["nl_j"].shape[0], 2))
+        # contact history: previous dashpot force (N) and, with friction, the tangential
+        # spring (m); columns named by the kernel layout
+        st["nl_xi"] = np.zeros((st["nl_j"].shape[0], len(self.layout.pair_history)))
         st["wl_start"], st["wl_seg"] = build_wall_list(st["x"], st["y"], self.r, self.skin,
                                                        self.seg)
-        st["wl_xi"] = np.zeros((st["wl_seg"].shape[0], 2))
+        st["wl_xi"] = np.zeros((st["wl_seg"].shape[0], len(self.layout.wall_history)))
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
         from dem.effects.bonds import BS, BST
 

@@ -21,12 +21,12 @@ normal from j to i), ``tx, ty`` (tangent, ``(-ny, nx)``), ``delta`` (overlap, m)
 ``ddot`` (overlap rate, m/s), ``vt`` (tangential relative velocity of i w.r.t. j at
 the contact, m/s, only if an effect declares it needs it), ``meff`` (kg), ``fn`` (normal
 force on i along n, set by the contact effect), ``ft`` (tangential force on i along
-t, set by the friction effect), ``nl_xi[k, 0]`` (tangential spring history, m) and
-``nl_xi[k, 1]`` (the previous step's dashpot force, N).
+t, set by the friction effect), ``nl_xi[k, H_xi]`` (tangential spring history, m)
+and ``nl_xi[k, H_fd]`` (the previous step's dashpot force, N).
 
 Terrain slot (inside ``if delta > 0.0``): ``i, s`` (segment), ``kk`` (wall-list
 entry), ``nx, ny`` (unit normal from the terrain to the particle), ``tx, ty``,
-``delta``, ``ddot``, ``vt``, ``fn``, ``ft``, ``wl_xi[kk, :]``, ``seg[s, SEG_*]``
+``delta``, ``ddot``, ``vt``, ``fn``, ``ft``, ``wl_xi[kk, HW_*]``, ``seg[s, SEG_*]``
 (segment geometry and material), ``tux, tuy, tvx, tvy`` (terrain displacement and
 velocity, zero unless a terrain-motion effect is present).
 """
@@ -79,13 +79,20 @@ BASE_ACC = ("first_floor_px", "first_floor_py", "first_floor_t")
 
 @dataclass(frozen=True)
 class KernelLayout:
-    """Index maps shared between the generated kernel and the engine."""
+    """Index maps shared between the generated kernel and the engine.
+
+    ``pair_history``/``wall_history`` name the columns of the per-contact history arrays
+    (``nl_xi``, ``wl_xi``): ``"fd"`` the previous dashpot force (contact/terrain), ``"xi"``
+    the tangential spring (friction); only the columns of declared effects exist.
+    """
 
     pf: dict[str, int]
     acc: dict[str, int]
     prm: dict[str, int]
     pair_friction: bool
     wall_friction: bool
+    pair_history: dict[str, int]
+    wall_history: dict[str, int]
 
 
 def _cache_dir() -> Path:
@@ -108,10 +115,14 @@ def layout_for(effects: list[Any], scene: Any) -> KernelLayout:
         for key in eff.kernel_params(scene):
             prm[f"P_{eff.name}_{key}"] = len(prm)
     names = {e.name for e in effects}
+    wall_friction = "terrain" in names and scene_has_wall_friction(scene)
+    pair_history = {"fd": 0, "xi": 1} if "friction" in names else {"fd": 0}
+    wall_history = {"fd": 0, "xi": 1} if wall_friction else {"fd": 0}
     return KernelLayout(
         pf=pf, acc=acc, prm=prm,
         pair_friction="friction" in names,
-        wall_friction="terrain" in names and scene_has_wall_friction(scene),
+        wall_friction=wall_friction,
+        pair_history=pair_history, wall_history=wall_history,
     )
 
 
@@ -295,6 +306,8 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     consts = [f"PF_{k} = {v}" for k, v in lay.pf.items()]
     consts += [f"ACC_{k} = {v}" for k, v in lay.acc.items()]
     consts += [f"SEG_{k} = {v}" for k, v in SEG.items()]
+    consts += [f"H_{k} = {v}" for k, v in lay.pair_history.items()]
+    consts += [f"HW_{k} = {v}" for k, v in lay.wall_history.items()]
     from dem.effects.bonds import BP, BS
 
     consts += [f"BP_{k} = {v}" for k, v in BP.items()] + [f"BS_{k} = {v}" for k, v in BS.items()]

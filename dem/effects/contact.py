@@ -63,14 +63,14 @@ class Contact(Effect):
                 "fn = P_contact_kn * delta + 2.0 * P_contact_zeta * sqmk * ddot\n"
                 "if fn < 0.0:\n    fn = 0.0\n"
                 "fd = fn - P_contact_kn * delta\n"
-                "acc[ACC_e_damp] += 0.5 * dt * ddot * (nl_xi[k, 1] + fd)\n"
-                "nl_xi[k, 1] = fd\n"
+                "acc[ACC_e_damp] += 0.5 * dt * ddot * (nl_xi[k, H_fd] + fd)\n"
+                "nl_xi[k, H_fd] = fd\n"
             ),
             "pair_apart": (
-                "if nl_xi[k, 1] != 0.0:\n"
-                "    acc[ACC_e_damp] -= (0.5 * dt * nl_xi[k, 1] * ((vx[i] - vx[j]) * dx\n"
+                "if nl_xi[k, H_fd] != 0.0:\n"
+                "    acc[ACC_e_damp] -= (0.5 * dt * nl_xi[k, H_fd] * ((vx[i] - vx[j]) * dx\n"
                 "                        + (vy[i] - vy[j]) * dy) / np.sqrt(dsq))\n"
-                "    nl_xi[k, 1] = 0.0\n"
+                "    nl_xi[k, H_fd] = 0.0\n"
             ),
             "elastic_pair": "e += 0.5 * P_contact_kn * delta * delta\n",
         }

@@ -56,7 +56,7 @@ class Friction(Effect):
         ct = "ct = P_friction_ctf * sqmk\n" if damp else "ct = 0.0\n"
         return {
             "pair": (
-                "xi0 = nl_xi[k, 0]\n"
+                "xi0 = nl_xi[k, H_xi]\n"
                 "xit = xi0 + vt * dt\n"
                 + ct +
                 "ft = -P_friction_kt * xit - ct * vt\n"
@@ -67,14 +67,14 @@ class Friction(Effect):
                 "elif ft < -fmax:\n"
                 "    ft = -fmax\n"
                 "    xit = -(ft + ct * vt) / P_friction_kt\n"
-                "nl_xi[k, 0] = xit\n"
+                "nl_xi[k, H_xi] = xit\n"
                 "acc[ACC_e_fric] += (-0.5 * (ft - P_friction_kt * xi0 - ct * vt) * vt * dt\n"
                 "                    - 0.5 * P_friction_kt * (xit * xit - xi0 * xi0))\n"
             ),
             "pair_apart": (
-                "if nl_xi[k, 0] != 0.0:\n"
-                "    acc[ACC_e_fric] += 0.5 * P_friction_kt * nl_xi[k, 0] * nl_xi[k, 0]\n"
-                "    nl_xi[k, 0] = 0.0\n"
+                "if nl_xi[k, H_xi] != 0.0:\n"
+                "    acc[ACC_e_fric] += 0.5 * P_friction_kt * nl_xi[k, H_xi] * nl_xi[k, H_xi]\n"
+                "    nl_xi[k, H_xi] = 0.0\n"
             ),
-            "elastic_pair": "e += 0.5 * P_friction_kt * nl_xi[k, 0] * nl_xi[k, 0]\n",
+            "elastic_pair": "e += 0.5 * P_friction_kt * nl_xi[k, H_xi] * nl_xi[k, H_xi]\n",
         }

@@ -84,22 +84,22 @@ class Terrain(Effect):
                 "fn = kw * delta + 2.0 * seg[s, SEG_zeta] * np.sqrt(m[i] * kw) * ddot\n"
                 "if fn < 0.0:\n    fn = 0.0\n"
                 "fd = fn - kw * delta\n"
-                "acc[ACC_e_damp_wall] += 0.5 * dt * ddot * (wl_xi[kk, 1] + fd)\n"
-                "wl_xi[kk, 1] = fd\n"
+                "acc[ACC_e_damp_wall] += 0.5 * dt * ddot * (wl_xi[kk, HW_fd] + fd)\n"
+                "wl_xi[kk, HW_fd] = fd\n"
             ),
             "wall_apart": (
-                "if wl_xi[kk, 1] != 0.0:\n"
+                "if wl_xi[kk, HW_fd] != 0.0:\n"
                 "    if dsq > 0.0:\n"
-                "        acc[ACC_e_damp_wall] -= (0.5 * dt * wl_xi[kk, 1] * ((vx[i] - tvx) * dx\n"
+                "        acc[ACC_e_damp_wall] -= (0.5 * dt * wl_xi[kk, HW_fd] * ((vx[i] - tvx) * dx\n"
                 "                                 + (vy[i] - tvy) * dy) / np.sqrt(dsq))\n"
-                "    wl_xi[kk, 1] = 0.0\n"
+                "    wl_xi[kk, HW_fd] = 0.0\n"
             ),
             "elastic_wall": "e += 0.5 * seg[s, SEG_kn] * delta * delta\n",
         }
         if fric:
             out["wall"] += (
                 "ktw = seg[s, SEG_kt]\n"
-                "xi0 = wl_xi[kk, 0]\n"
+                "xi0 = wl_xi[kk, HW_xi]\n"
                 "xit = xi0 + vt * dt\n"
                 "ft = -ktw * xit\n"
                 "fmax = seg[s, SEG_mu] * fn\n"
@@ -109,14 +109,14 @@ class Terrain(Effect):
                 "elif ft < -fmax:\n"
                 "    ft = -fmax\n"
                 "    xit = -ft / ktw\n"
-                "wl_xi[kk, 0] = xit\n"
+                "wl_xi[kk, HW_xi] = xit\n"
                 "acc[ACC_e_fric_wall] += (-0.5 * (ft - ktw * xi0) * vt * dt\n"
                 "                         - 0.5 * ktw * (xit * xit - xi0 * xi0))\n"
             )
             out["wall_apart"] += (
-                "if wl_xi[kk, 0] != 0.0:\n"
-                "    acc[ACC_e_fric_wall] += 0.5 * seg[s, SEG_kt] * wl_xi[kk, 0] * wl_xi[kk, 0]\n"
-                "    wl_xi[kk, 0] = 0.0\n"
+                "if wl_xi[kk, HW_xi] != 0.0:\n"
+                "    acc[ACC_e_fric_wall] += 0.5 * seg[s, SEG_kt] * wl_xi[kk, HW_xi] * wl_xi[kk, HW_xi]\n"
+                "    wl_xi[kk, HW_xi] = 0.0\n"
             )
-            out["elastic_wall"] += "e += 0.5 * seg[s, SEG_kt] * wl_xi[kk, 0] * wl_xi[kk, 0]\n"
+            out["elastic_wall"] += "e += 0.5 * seg[s, SEG_kt] * wl_xi[kk, HW_xi] * wl_xi[kk, HW_xi]\n"
         return out
