@@ -39,6 +39,7 @@ __all__ = [
     "CostPoint",
     "CostStudy",
     "DEM_BURST_DT_STUDY",
+    "DEM_BURST_STIFFNESS_STUDY",
     "DEM_BURST_STUDY",
     "STUDIES",
     "StudyResult",
@@ -352,8 +353,39 @@ DEM_BURST_DT_STUDY = CostStudy(
     requires=_dem_req(),
 )
 
+def _burst_k_runs(tier: str) -> list[RunSpec]:
+    from validation.cases import dem_burst_kink as b
+
+    return [b.spec(b.DT_SETUP, b.DT_N, 0.02, k) for k in b.STIFFNESS]
+
+
+def _burst_k_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]:
+    from validation.cases import dem_burst_kink as b
+
+    pts = []
+    for s in _burst_k_runs(tier):
+        ref = b.model(s.overrides, b.SLOPE_DEG)
+        rec = results[s]
+        err = abs(b.measured(rec.payload, s.overrides) - ref) / abs(ref)
+        k = s.overrides["stiffness"]
+        pts.append(CostPoint("DEM burst: stiffness", f"k_n={k:g} N/m", k, err, rec.seconds,
+                             "sector formula"))
+    return pts
+
+
+DEM_BURST_STIFFNESS_STUDY = CostStudy(
+    "DEM burst: stiffness",
+    "DEM burst scene (sector set-up, 128 disks, dt = 0.02 t_c): terrain contact stiffness vs the "
+    "sector formula; a stiffer contact is shorter, so dt and the cost follow it; seconds = wall "
+    "time of the whole run.",
+    _burst_k_measure,
+    runs=_burst_k_runs,
+    requires=_dem_req(),
+)
+
 #: The studies of the report, in order.
-STUDIES: list[CostStudy] = [LAB_FRAME_QUAD, LAB_FRAME_MC, DEM_BURST_STUDY, DEM_BURST_DT_STUDY]
+STUDIES: list[CostStudy] = [LAB_FRAME_QUAD, LAB_FRAME_MC, DEM_BURST_STUDY, DEM_BURST_DT_STUDY,
+                            DEM_BURST_STIFFNESS_STUDY]
 
 
 def run_studies(studies: Sequence[CostStudy], results: Mapping[RunSpec, Any], tier: str) -> list[StudyResult]:

@@ -46,12 +46,17 @@ SETUPS: dict[str, dict[str, Any]] = {
 EXPECTED = {label: o["placement"] == "sectors" for label, o in SETUPS.items()}
 DT_SAFETY = (0.04, 0.02, 0.01, 0.005)
 DT_SETUP, DT_N = "sector formula, eps=0.5", 128
+STIFFNESS = (3e7, 1e8, 1e9, 1e10)  # terrain k_n (N/m) of the accuracy-cost study
 
 
-def spec(label: str, n: int, safety: float = 0.02) -> RunSpec:
-    """The run of one set-up at ``n`` disks and dt = ``safety`` × contact time."""
-    return RunSpec(SCENE, {**SETUPS[label], "ejection_speed": V, "slope_deg": SLOPE_DEG,
-                           "n_particles": n, "safety": safety})
+def spec(label: str, n: int, safety: float = 0.02, stiffness: float | None = None) -> RunSpec:
+    """The run of one set-up at ``n`` disks, dt = ``safety`` × contact time and, if given,
+    terrain stiffness ``stiffness`` (N/m; the scene's 1e9 otherwise)."""
+    over = {**SETUPS[label], "ejection_speed": V, "slope_deg": SLOPE_DEG, "n_particles": n,
+            "safety": safety}
+    if stiffness is not None:
+        over["stiffness"] = stiffness
+    return RunSpec(SCENE, over)
 
 
 def runs(tier: str) -> list[RunSpec]:
