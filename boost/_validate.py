@@ -186,3 +186,47 @@ def scalar_or_array(x: NDArray[np.float64]) -> np.float64 | NDArray[np.float64]:
     'float64'
     """
     return x[()] if x.ndim == 0 else x
+
+
+def check_where(name: str, value: ArrayLike, ok: ArrayLike, valid: str) -> None:
+    """Raise ``ValueError`` naming ``name``, the first value where ``ok`` is False and
+    the valid range ``valid`` (text).
+
+    Examples
+    --------
+    >>> check_where("mass", [1.0, -2.0], [True, False], "> 0 (kg)")
+    Traceback (most recent call last):
+    ...
+    ValueError: mass must be > 0 (kg); got -2.0
+    """
+    ok_arr, val = np.broadcast_arrays(np.asarray(ok, dtype=bool), np.asarray(value, dtype=float))
+    if not ok_arr.all():
+        first = float(val[~ok_arr].ravel()[0])
+        raise ValueError(f"{name} must be {valid}; got {first!r}")
+
+
+def finite_array(name: str, x: ArrayLike) -> NDArray[np.float64]:
+    """``x`` as a float array, refusing NaN and infinities with an error naming ``name``.
+
+    Examples
+    --------
+    >>> finite_array("speed", [1, 2]).tolist()
+    [1.0, 2.0]
+    """
+    a = np.asarray(x, dtype=float)
+    check_where(name, a, np.isfinite(a), "finite")
+    return a
+
+
+def plain(x: ArrayLike) -> float | bool | NDArray[Any]:
+    """A 0-d result as a Python float (bool for booleans); arrays unchanged.
+
+    Examples
+    --------
+    >>> plain(np.float64(2.0)), plain(np.array(True)), plain(np.zeros(2)).shape
+    (2.0, True, (2,))
+    """
+    x = np.asarray(x)
+    if x.ndim:
+        return x
+    return bool(x) if x.dtype == bool else float(x)

@@ -33,6 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import optimize, stats
 
+from boost._validate import check_where as _check
+
 __all__ = [
     "WeibullFit",
     "FractalFit",
@@ -42,13 +44,6 @@ __all__ = [
     "weibull_mass_fraction",
 ]
 
-
-def _check(name: str, value: ArrayLike, ok: ArrayLike, valid: str) -> None:
-    """Raise ``ValueError`` naming ``name``, the first offending value and the valid range."""
-    ok_arr, val = np.broadcast_arrays(np.asarray(ok, dtype=bool), np.asarray(value, dtype=float))
-    if not ok_arr.all():
-        first = float(val[~ok_arr].ravel()[0])
-        raise ValueError(f"{name} must be {valid}; got {first!r}")
 
 
 def _sizes(sizes: ArrayLike, name: str = "sizes") -> np.ndarray:

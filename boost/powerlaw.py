@@ -31,6 +31,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.special import exprel
 
+from boost._validate import check_where as _check
+from boost._validate import finite_array as _as_float
+from boost._validate import plain as _out
+
 __all__ = [
     "truncated_power_integral",
     "powerlaw_moment",
@@ -45,23 +49,7 @@ __all__ = [
 Weight = Literal["number", "mass"]
 
 
-def _check(name: str, value: ArrayLike, ok: ArrayLike, valid: str) -> None:
-    """Raise ``ValueError`` naming ``name``, the first offending value and the valid range."""
-    ok_arr, val = np.broadcast_arrays(np.asarray(ok, dtype=bool), np.asarray(value, dtype=float))
-    if not ok_arr.all():
-        first = float(val[~ok_arr].ravel()[0])
-        raise ValueError(f"{name} must be {valid}; got {first!r}")
 
-
-def _as_float(name: str, x: ArrayLike) -> np.ndarray:
-    arr = np.asarray(x, dtype=float)
-    _check(name, arr, np.isfinite(arr), "finite")
-    return arr
-
-
-def _out(x: np.ndarray) -> float | np.ndarray:
-    x = np.asarray(x)
-    return float(x) if x.ndim == 0 else x
 
 
 def _check_bounds(m_min: ArrayLike, m_max: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

@@ -11,26 +11,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from boost._validate import check_where as _check
+from boost._validate import finite_array as _arr
+from boost._validate import plain as _out
+
 __all__ = ["sliding_runout", "runout_increase", "mobility_ratio", "fahrboschung_deg"]
 
 
-def _check(name: str, value: ArrayLike, ok: ArrayLike, valid: str) -> None:
-    """Raise ``ValueError`` naming ``name``, the first offending value and the valid range."""
-    ok_arr, val = np.broadcast_arrays(np.asarray(ok, dtype=bool), np.asarray(value, dtype=float))
-    if not ok_arr.all():
-        first = float(val[~ok_arr].ravel()[0])
-        raise ValueError(f"{name} must be {valid}; got {first!r}")
 
-
-def _arr(name: str, x: ArrayLike) -> np.ndarray:
-    a = np.asarray(x, dtype=float)
-    _check(name, a, np.isfinite(a), "finite")
-    return a
-
-
-def _out(x: np.ndarray) -> float | np.ndarray:
-    x = np.asarray(x)
-    return float(x) if x.ndim == 0 else x
 
 
 def sliding_runout(

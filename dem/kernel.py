@@ -73,6 +73,25 @@ PAR_REDUCE_PF = ("                    for q in range(pfb.shape[2]):\n"
                  "                        pf[i, q] += pfb[b, i, q]\n"
                  "                        pfb[b, i, q] = 0.0\n")
 
+
+#: the neighbour-list check and rebuild of one step (serial and parallel kernels)
+REBUILD_SRC = """        tdx, tdy = terrain_offset(t, shake)
+        if np.sqrt(dmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
+            new_start, new_j = build_pair_list(x, y, r, skin)
+            nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
+            nl_start = new_start
+            nl_j = new_j
+            new_ws, new_wseg = build_wall_list(x - tdx, y - tdy, r, skin, seg)
+            wl_xi = transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)
+            wl_start = new_ws
+            wl_seg = new_wseg
+            for i in range(n):
+                ref_x[i] = x[i]
+                ref_y[i] = y[i]
+            ref_t[0] = tdx
+            ref_t[1] = tdy
+            status[ST_REBUILDS] += 1"""
+
 #: accumulators always present
 BASE_ACC = ("first_floor_px", "first_floor_py", "first_floor_t")
 
@@ -338,6 +357,7 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     step_begin = _slot(effects, scene, "step_begin", 4)
     post = _slot(effects, scene, "post", 4)
     terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
+    rebuild = REBUILD_SRC
     # the reduction of the thread buffers into fx (and pf): right after the force regions
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
@@ -420,22 +440,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
             if dd > dmax:
                 dmax = dd
         # terrain displacement since the last build counts toward the skin
-        tdx, tdy = terrain_offset(t, shake)
-        if np.sqrt(dmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
-            new_start, new_j = build_pair_list(x, y, r, skin)
-            nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
-            nl_start = new_start
-            nl_j = new_j
-            new_ws, new_wseg = build_wall_list(x - tdx, y - tdy, r, skin, seg)
-            wl_xi = transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)
-            wl_start = new_ws
-            wl_seg = new_wseg
-            for i in range(n):
-                ref_x[i] = x[i]
-                ref_y[i] = y[i]
-            ref_t[0] = tdx
-            ref_t[1] = tdy
-            status[ST_REBUILDS] += 1
+{rebuild}
 {_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
@@ -485,22 +490,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
         for c in range(nch):
             if dmc[c] > dmax:
                 dmax = dmc[c]
-        tdx, tdy = terrain_offset(t, shake)
-        if np.sqrt(dmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
-            new_start, new_j = build_pair_list(x, y, r, skin)
-            nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
-            nl_start = new_start
-            nl_j = new_j
-            new_ws, new_wseg = build_wall_list(x - tdx, y - tdy, r, skin, seg)
-            wl_xi = transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)
-            wl_start = new_ws
-            wl_seg = new_wseg
-            for i in range(n):
-                ref_x[i] = x[i]
-                ref_y[i] = y[i]
-            ref_t[0] = tdx
-            ref_t[1] = tdy
-            status[ST_REBUILDS] += 1
+{rebuild}
             pb = split_work(nl_start, nch)
 {_indent(step_begin, 8)}        lacc[:, :] = 0.0
         # one parallel region: each chunk resets and computes the per-disk forces of its
