@@ -358,6 +358,25 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     post = _slot(effects, scene, "post", 4)
     terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
     rebuild = REBUILD_SRC
+    # the fused kick (second half of the last step + first half of this one), drift,
+    # NaN guard and skin check of disk i, shared by the serial and parallel kernels
+    kick_drift = (
+        "vx[i] += kick * fx[i] * inv_m[i]\n"
+        "vy[i] += kick * fy[i] * inv_m[i]\n"
+        + ("w[i] += kick * tq[i] * inv_I[i]\n" if rotates else "")
+        + "x[i] += dt * vx[i]\n"
+        "y[i] += dt * vy[i]\n"
+        "if not np.isfinite(x[i] + y[i] + vx[i] + vy[i]):\n"
+        "    if status[ST_CODE] == STATUS_OK:\n"
+        "        status[ST_CODE] = STATUS_NAN\n"
+        "        status[ST_STEP] = step\n"
+        "        status[ST_PART] = i\n"
+        "ddx = x[i] - ref_x[i]\n"
+        "ddy = y[i] - ref_y[i]\n"
+        "dd = ddx * ddx + ddy * ddy\n"
+        "if dd > {dmax}:\n"
+        "    {dmax} = dd\n"
+    )
     # the reduction of the thread buffers into fx (and pf): right after the force regions
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
@@ -425,21 +444,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
         kick = half if it == 0 else dt
 {_indent(terrain_motion, 8)}        dmax = 0.0
         for i in range(n):
-            vx[i] += kick * fx[i] * inv_m[i]
-            vy[i] += kick * fy[i] * inv_m[i]
-{"            w[i] += kick * tq[i] * inv_I[i]" + chr(10) if rotates else ""}            x[i] += dt * vx[i]
-            y[i] += dt * vy[i]
-            if not np.isfinite(x[i] + y[i] + vx[i] + vy[i]):
-                if status[ST_CODE] == STATUS_OK:
-                    status[ST_CODE] = STATUS_NAN
-                    status[ST_STEP] = step
-                    status[ST_PART] = i
-            ddx = x[i] - ref_x[i]
-            ddy = y[i] - ref_y[i]
-            dd = ddx * ddx + ddy * ddy
-            if dd > dmax:
-                dmax = dd
-        # terrain displacement since the last build counts toward the skin
+{_indent(kick_drift.format(dmax="dmax"), 12)}        # terrain displacement since the last build counts toward the skin
 {rebuild}
 {_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
@@ -471,21 +476,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
 {_indent(terrain_motion, 8)}        for c in prange(nch):
             dm = 0.0
             for i in range(c * n // nch, (c + 1) * n // nch):
-{reduce_first}                vx[i] += kick * fx[i] * inv_m[i]
-                vy[i] += kick * fy[i] * inv_m[i]
-{"                w[i] += kick * tq[i] * inv_I[i]" + chr(10) if rotates else ""}                x[i] += dt * vx[i]
-                y[i] += dt * vy[i]
-                if not np.isfinite(x[i] + y[i] + vx[i] + vy[i]):
-                    if status[ST_CODE] == STATUS_OK:
-                        status[ST_CODE] = STATUS_NAN
-                        status[ST_STEP] = step
-                        status[ST_PART] = i
-                ddx = x[i] - ref_x[i]
-                ddy = y[i] - ref_y[i]
-                dd = ddx * ddx + ddy * ddy
-                if dd > dm:
-                    dm = dd
-            dmc[c] = dm
+{reduce_first}{_indent(kick_drift.format(dmax="dm"), 16)}            dmc[c] = dm
         dmax = 0.0
         for c in range(nch):
             if dmc[c] > dmax:
