@@ -1,0 +1,220 @@
+"""Run the study-size S2 / S3 / S4 scenes one by one and tabulate their observables.
+
+A study run takes 20–40 min on one core here (≈ 2e10 particle-steps), so the runs are made
+one at a time, each saved as soon as it ends, and the table is (re)built from whatever runs
+the output folder holds.  Two processes on a 2-core machine (``--values`` split between them)
+give more runs per hour than one 2-thread process (bonded scenes: 2 × 9.3e6 vs 1.3e7
+particle-steps/s).
+
+Usage::
+
+    python examples/study_runs.py run s2 --values 40 50 --out study_out      # one core
+    python examples/study_runs.py run s2 --values 60 80 90 --out study_out   # the other
+    python examples/study_runs.py run s3 --values T1 TJ1 --out study_out --threads 2
+    python examples/study_runs.py table s2 --out study_out                   # print + save
+    python examples/study_runs.py run s2 --values 40 --tier ci --out ci_out  # CI-size scene
+
+Layout: ``OUT/<scene>/<value>/`` holds the run (``result.npz``, ``scene.json``,
+``meta.json``, see :func:`dem.run`) and ``observables.json`` (this script's measures, the
+wall time, the thread count and the git commit of the code that ran it).  ``table`` writes
+``OUT/<family>_table.md`` and ``OUT/<family>_table.csv``.
+
+Observables (SI; fractions are of E_0 = the block's kinetic + potential energy above the
+floor at release, as in :meth:`dem.observe.Result.energy_balance`):
+
+* all: boost Δp_h/p_h0 (MODEL.md §7), final damage ratio, fragments of ≥ 10 disks, mass-
+  weighted Weibull fit of their nominal sizes (d_c, ν, R²), E_frag/E_0, E_diss/E_0, runouts
+  L_s, L95, L_c and H/L, the largest energy-balance residual;
+* S3 also: the force-front speed inside the block after impact and the per-layer damage;
+* S4 also: front / rear sub-block velocity and kinetic-energy changes across the arc.
+
+S2 rows stand next to Zhao et al. 2017's (3D) values from ``validation/reference``; S3 and S4
+results are reported without published values (SCENES.md: withheld on purpose).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import dem
+from boost.fragments import fit_weibull
+from validation.reference import load_table, ref
+
+FAMILIES = {
+    "s2": {"study": "s2_zhao2017_study", "ci": "s2_zhao2017", "key": "slope_deg", "cast": float,
+           "values": ("40", "50", "60", "70", "80", "90")},
+    "s3": {"study": "s3_zhao2018_study", "ci": "s3_zhao2018", "key": "config", "cast": str,
+           "values": ("T1", "T2", "T3", "T4", "T5", "T6", "TJ1", "TJ2", "TJ3", "TJ4", "TJ5", "TJ6")},
+    "s4": {"study": "s4_lin2022_study", "ci": "s4_lin2022", "key": "config", "cast": str,
+           "values": ("T1", "T2", "T3", "T4", "T5", "T6")},
+}
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parent, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def common_observables(result: Any) -> dict[str, Any]:
+    """Observables shared by S2–S4 (see the module docstring)."""
+    eb = result.energy_balance()
+    e0 = float(eb["e0"][0])
+    s = result.series
+    frags = result.fragments()
+    fit = (fit_weibull(frags.size, masses=frags.mass) if len(frags) >= 3 else None)
+    out: dict[str, Any] = {
+        "n_particles": int(result.meta.get("n_particles", len(result.snapshots[0]["x"]))),
+        "boost": float(result.momentum_boost()),
+        "damage": float(s["damage"][-1]),
+        "fragments": len(frags),
+        "weibull_d_c": fit.d_c if fit else math.nan,
+        "weibull_nu": fit.nu if fit else math.nan,
+        "weibull_r2": fit.r_squared if fit else math.nan,
+        "E_frag_over_E0": float(s["fragmentation_energy"][-1]) / e0,
+        "E_diss_over_E0": float(s["dissipated"][-1]) / e0,
+        "residual": float(max(abs(float(v)) for v in eb["residual"])),
+    }
+    out.update({k: float(v) for k, v in result.runout().items()})
+    return out
+
+
+def family_observables(family: str, result: Any, value: str) -> dict[str, Any]:
+    """:func:`common_observables` plus the family's own (S3 front speed, S4 sub-blocks)."""
+    out = common_observables(result)
+    if family == "s3":
+        from validation.cases.zhao2018_s3_dem import observe
+        o = observe(result)
+        out.update(front_speed=o["front_speed"], front_speed_ci=list(o["front_speed_ci"]),
+                   damage_layers=o["damage_layers"], boost_fragments=o["boost_fragments"])
+    elif family == "s4":
+        from validation.cases.lin2022_s4_dem import observe
+        o = observe(result, value)
+        out["sub_blocks"] = {str(g): {k: float(v) for k, v in ch.as_dict().items()}
+                             for g, ch in o["changes"].items()}
+    return out
+
+
+def run_one(family: str, value: str, out: Path, tier: str, threads: int, progress: bool) -> Path:
+    """Run one configuration unless ``OUT/<scene>/<value>/observables.json`` exists."""
+    fam = FAMILIES[family]
+    name = fam[tier]
+    folder = out / name / value
+    if (folder / "observables.json").exists():
+        print(f"{name} {fam['key']}={value}: already done ({folder})", flush=True)
+        return folder
+    scene = dem.load_scene(name, **{fam["key"]: fam["cast"](value)})
+    t0 = time.perf_counter()
+    result = dem.run(scene, out=folder, progress=progress, threads=threads)
+    wall = time.perf_counter() - t0
+    obs = family_observables(family, result, value)
+    obs.update(scene=name, value=value, threads=threads, wall_s=wall, commit=_commit(),
+               steps=int(result.meta.get("steps", 0)))
+    (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
+    print(f"{name} {fam['key']}={value}: done in {wall / 60:.1f} min; boost {obs['boost']:.3g}, "
+          f"damage {obs['damage']:.3g}, fragments {obs['fragments']}", flush=True)
+    return folder
+
+
+def _g(v: Any, d: int = 3) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "inf" if isinstance(v, float) and math.isinf(v) else "-"
+    return f"{v:.{d}g}" if isinstance(v, float) else str(v)
+
+
+def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, str]]:
+    """One row per finished run of ``family`` under ``out`` (strings, ready to print)."""
+    fam = FAMILIES[family]
+    rows = []
+    paper_boost = {}
+    if family == "s2":
+        paper_boost = {float(r["slope_deg"]): float(r["dem_ratio"])
+                       for r in load_table("zhao2017_table2_momentum_boost").rows}
+    for value in fam["values"]:
+        f = out / fam[tier] / value / "observables.json"
+        if not f.exists():
+            continue
+        o = json.loads(f.read_text())
+        row = {fam["key"]: value, "disks": str(o["n_particles"]), "boost": _g(o["boost"])}
+        if family == "s2":
+            row["boost 3D (Zhao T2)"] = _g(paper_boost.get(float(value)))
+        row.update({"damage": _g(o["damage"]), "fragments": str(o["fragments"]),
+                    "Weibull d_c": _g(o["weibull_d_c"]), "Weibull nu": _g(o["weibull_nu"]),
+                    "Weibull R2": _g(o["weibull_r2"]), "E_frag/E0": _g(o["E_frag_over_E0"]),
+                    "E_diss/E0": _g(o["E_diss_over_E0"]), "L_s (m)": _g(o["L_s"]),
+                    "H/L": _g(o["H_over_L"])})
+        if family == "s3":
+            lo, hi = o["front_speed_ci"]
+            row["front speed (m/s)"] = f"{_g(o['front_speed'])} [{_g(lo)}, {_g(hi)}]"
+            row["damage by layer (1 = bottom front)"] = " ".join(_g(d, 2) for d in o["damage_layers"])
+        if family == "s4":
+            for g in ("front", "rear"):
+                sb = o["sub_blocks"].get(g, {})
+                row[f"{g} v before -> after (m/s)"] = f"{_g(sb.get('v_before'))} -> {_g(sb.get('v_after'))}"
+                row[f"{g} phi_v"] = _g(sb.get("phi_v"))
+                row[f"{g} phi_E"] = _g(sb.get("phi_e"))
+        row.update({"balance residual": _g(o["residual"], 2), "wall (min)": _g(o["wall_s"] / 60, 3),
+                    "threads": str(o["threads"]), "commit": o["commit"]})
+        rows.append(row)
+    return rows
+
+
+def write_table(family: str, out: Path, tier: str = "study") -> str:
+    """Print and save the table of ``family`` (markdown and CSV); returns the markdown."""
+    rows = table_rows(family, out, tier)
+    if not rows:
+        raise SystemExit(f"no finished {family} runs under {out} (run them first)")
+    cols = list(rows[0])
+    md = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    md += ["| " + " | ".join(r.get(c, "-") for c in cols) + " |" for r in rows]
+    if family == "s2":
+        notes = [f"- Zhao 2017 (3D, text): damage {ref('zhao2017_reported_values', 'damage_ratio', condition=c).value:g}"
+                 f" at {c}" for c in ("slope 40 deg", "slope 90 deg")]
+        notes.append("- Zhao 2017 (3D, text): E_frag/E0 "
+                     f"{ref('zhao2017_reported_values', 'fragmentation_energy_fraction').value:g}, "
+                     f"E_diss/E0 >= {ref('zhao2017_reported_values', 'dissipated_energy_fraction_min').value:g}"
+                     " at 70 deg; boost > 5 % from ~45 deg")
+        md += ["", *notes]
+    text = "\n".join(md) + "\n"
+    (out / f"{family}_table.md").write_text(text)
+    with (out / f"{family}_table.csv").open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+    print(text)
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("action", choices=("run", "table"))
+    p.add_argument("family", choices=tuple(FAMILIES))
+    p.add_argument("--values", nargs="+", help="slopes (s2) or configs (s3, s4); default: all")
+    p.add_argument("--out", type=Path, default=Path("study_out"))
+    p.add_argument("--tier", choices=("study", "ci"), default="study")
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    a = p.parse_args(argv)
+    fam = FAMILIES[a.family]
+    values = a.values or list(fam["values"])
+    bad = [v for v in values if v not in fam["values"]]
+    if bad:
+        p.error(f"--values {bad}: valid for {a.family} are {list(fam['values'])}")
+    if a.action == "run":
+        for v in values:
+            run_one(a.family, v, a.out, a.tier, a.threads, not a.quiet)
+    write_table(a.family, a.out, a.tier)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
