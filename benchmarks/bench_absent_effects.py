@@ -128,8 +128,8 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
                     wl_fd[kk] = 0.0
             fxi = 0.0
             fyi = 0.0
-            for k in range(nl_start[i], nl_start[i + 1]):
-                j = nl_j[k]
+            for k in range(np.uint64(nl_start[i]), np.uint64(nl_start[i + 1])):
+                j = np.uint64(nl_j[k])  # unsigned: no negative-index wraparound (as generated)
                 dx = x[i] - x[j]
                 dy = y[i] - y[j]
                 dsq = dx * dx + dy * dy

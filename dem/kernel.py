@@ -59,15 +59,19 @@ TAG_OTHER = 2
 ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE = range(6)
 STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
 
-#: the reduction of the per-thread force buffers for disk ``i`` (parallel kernel)
+#: the reduction of the per-thread force buffers for disk ``i`` (parallel kernel), chunk
+#: ``b`` by chunk in a fixed order; ``{cond}`` skips the chunks that cannot have written
+#: to disk ``i`` (pair reactions only spill beyond a chunk's own disks)
 PAR_REDUCE_INNER = (
     "                for b in range(nch):\n"
+    "{cond}"
     "                    fx[i] += fxb[b, i]\n"
     "                    fy[i] += fyb[b, i]\n"
     "                    fxb[b, i] = 0.0\n"
     "                    fyb[b, i] = 0.0\n"
     "{tq}{pf}"
 )
+PAR_REDUCE_COND = "                    if i < pb[b + 1]:\n                        continue\n"
 PAR_REDUCE_TQ = "                    tq[i] += tqb[b, i]\n                    tqb[b, i] = 0.0\n"
 PAR_REDUCE_PF = ("                    for q in range(pfb.shape[2]):\n"
                  "                        pf[i, q] += pfb[b, i, q]\n"
@@ -195,12 +199,31 @@ def _chunked_bonds(bond_src: str) -> str:
     return src
 
 
-def _chunked_pairs(pair_src: str) -> str:
-    """The pair loop rewritten for one thread chunk ``c`` writing to private buffers."""
-    src = pair_src.replace("for i in range(n):", "for i in range(pb[c], pb[c + 1]):", 1)
-    for arr in ("fx", "fy", "tq"):
-        src = src.replace(f"{arr}[j]", f"{arr}b[c, j]").replace(f"{arr}[i] +=", f"{arr}b[c, i] +=")
-    return src.replace("pf[", "pfb[c, ")
+_J_WRITE = re.compile(r"^( *)(fx|fy|tq|pf)\[j(, \w+)?\] ([-+]=) (.*)$", re.M)
+
+
+def _chunked_pairs(pair_src: str, per_i: str) -> str:
+    """The fused per-disk and pair loop of thread chunk ``c`` (owner computes).
+
+    Chunk ``c`` owns the disks ``pb[c] <= i < pb[c + 1]`` (equal shares of the pair
+    list): walking them in descending order it resets and computes their per-disk
+    forces and then their pairs ``(i, j > i)``, exactly as the serial kernel does.  A
+    pair's reaction on ``j`` goes straight to ``fx[j]`` (and ``fy``, ``tq``, ``pf``)
+    when ``j`` is owned by the same chunk — no other thread touches it — and to the
+    chunk's private buffer row otherwise (``j`` beyond the chunk's last disk); the
+    buffers are added in a fixed order afterwards (:data:`PAR_REDUCE_INNER`).
+    """
+    src = pair_src.replace(
+        "for i in range(n):\n",
+        "hi_ = np.uint64(pb[c + 1])\nfor i in range(pb[c + 1] - 1, pb[c] - 1, -1):\n"
+        + _indent(per_i, 4), 1)
+
+    def split(mt: re.Match[str]) -> str:
+        ind, arr, col, op, rhs = mt.group(1), mt.group(2), mt.group(3) or "", mt.group(4), mt.group(5)
+        return (f"{ind}if j < hi_:\n{ind}    {arr}[j{col}] {op} {rhs}\n"
+                f"{ind}else:\n{ind}    {arr}b[c, j{col}] {op} {rhs}")
+
+    return _J_WRITE.sub(split, src)
 
 
 def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
@@ -214,8 +237,8 @@ def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
         "for i in range(n):\n"
         "    xi_ = x[i]\n    yi_ = y[i]\n    ri_ = r[i]\n"
         "    fxi = 0.0\n    fyi = 0.0\n    tqi = 0.0\n"
-        "    for k in range(nl_start[i], nl_start[i + 1]):\n"
-        "        j = nl_j[k]\n"
+        "    for k in range(np.uint64(nl_start[i]), np.uint64(nl_start[i + 1])):\n"
+        "        j = np.uint64(nl_j[k])\n"
         "        dx = xi_ - x[j]\n        dy = yi_ - y[j]\n"
         "        dsq = dx * dx + dy * dy\n"
         "        rs = ri_ + r[j]\n"
@@ -239,9 +262,9 @@ def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
         + ("            fxp = fn * nx + ft * tx\n            fyp = fn * ny + ft * ty\n"
            if lay.pair_friction else "            fxp = fn * nx\n            fyp = fn * ny\n")
         + "            fxi += fxp\n            fyi += fyp\n"
-        "            fx[j] -= fxp\n            fy[j] -= fyp\n"
-        + ("            tqi -= ri_ * ft\n            tq[j] -= r[j] * ft\n"
-           if lay.pair_friction else "")
+        + ("            tqi -= ri_ * ft\n" if lay.pair_friction else "")
+        + "            fx[j] -= fxp\n            fy[j] -= fyp\n"
+        + ("            tq[j] -= r[j] * ft\n" if lay.pair_friction else "")
         + _slot(effects, scene, "pair_after", 12)
         + _indent(else_src, 8)
         + "    fx[i] += fxi\n    fy[i] += fyi\n"
@@ -348,12 +371,13 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
         disk_loop, pair = "", _localise(fused)
     else:
         disk_loop, pair = _localise("for i in range(n):\n" + _indent(per_i, 4)), ""
-    par_pairs = _localise(_chunked_pairs(pair_raw), chunked=True) if pair_raw else ""
+    par_pairs = _localise(_chunked_pairs(pair_raw, per_i), chunked=True) if pair_raw else ""
     bond_raw = "".join(e.code(scene).get("bond_loop", "") for e in effects)
     bond = _localise(bond_raw)
     par_bonds = _localise(_chunked_bonds(bond_raw), chunked=True) if bond_raw else ""
-    par_disks = _localise("for i in range(c * n // nch, (c + 1) * n // nch):\n"
-                          + _indent(per_i, 4), chunked=True)
+    # with a pair loop the per-disk forces are fused into each chunk's pair loop
+    par_disks = "" if pair_raw else _localise(
+        "for i in range(c * n // nch, (c + 1) * n // nch):\n" + _indent(per_i, 4), chunked=True)
     step_begin = _slot(effects, scene, "step_begin", 4)
     post = _slot(effects, scene, "post", 4)
     terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
@@ -380,7 +404,9 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     # the reduction of the thread buffers into fx (and pf): right after the force regions
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
+    # bonds write both ends to the buffers: every chunk's row may then hold disk i
     reduce_inner = PAR_REDUCE_INNER.format(
+        cond="" if bond_raw or not pair_raw else PAR_REDUCE_COND,
         tq=PAR_REDUCE_TQ if rotates else "", pf=PAR_REDUCE_PF if lay.pf else "")
     if post.strip():
         reduce_here = ("        for c in prange(nch):\n"
@@ -485,8 +511,9 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
             pb = split_work(nl_start, nch)
 {_indent(step_begin, 8)}        lacc[:, :] = 0.0
         # one parallel region: each chunk resets and computes the per-disk forces of its
-        # disks (written to fx directly) and the pair and bond forces of its share of the
-        # lists (written to its private buffers, which the reduction below empties again)
+        # disks and the pairs of those disks (owner computes, see _chunked_pairs: reactions
+        # on another chunk's disks and all bond forces go to its private buffer row, which
+        # the reduction below empties again)
         for c in prange(nch):
 {_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{reduce_here}        for b in range(nch):
             for q in range(acc.shape[0]):
@@ -518,8 +545,8 @@ def _elastic_pairs(effects: list[Any], scene: Any) -> str:
         return ""
     return (
         "for i in range(n):\n"
-        "    for k in range(nl_start[i], nl_start[i + 1]):\n"
-        "        j = nl_j[k]\n"
+        "    for k in range(np.uint64(nl_start[i]), np.uint64(nl_start[i + 1])):\n"
+        "        j = np.uint64(nl_j[k])\n"
         "        dx = x[i] - x[j]\n        dy = y[i] - y[j]\n"
         "        rs = r[i] + r[j]\n"
         "        dsq = dx * dx + dy * dy\n"

@@ -189,7 +189,7 @@ class Bonds(Effect):
             "for b in range(nb):\n"
             "    if bst[b, BS_broken] != 0.0:\n"
             "        continue\n"
-            "    i = bnd_i[b]\n    j = bnd_j[b]\n"
+            "    i = np.uint64(bnd_i[b])\n    j = np.uint64(bnd_j[b])\n"
             "    dx = x[i] - x[j]\n    dy = y[i] - y[j]\n"
             "    inv = 1.0 / np.sqrt(dx * dx + dy * dy)\n"
             "    nx = dx * inv\n    ny = dy * inv\n    tx = -ny\n    ty = nx\n"
