@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m paper_figures [--out DIR] [--tier fast|full] [--cache DIR] [--list] [NAME ...]
+    python -m paper_figures [--out DIR] [--tier fast|full] [--study DIR] [--cache DIR] [--list] [NAME ...]
 
 A figure that needs something missing (a scene of issue 4, pillow) is reported as
 ``skipped: <reason>``; a figure that fails is reported as ``FAILED`` with the error and makes
@@ -47,6 +47,9 @@ def parser() -> argparse.ArgumentParser:
                    help="run sizes: fast (CI-sized, default) or full (study-sized)")
     p.add_argument("--cache", default=str(DEFAULT_CACHE),
                    help=f"DEM run cache, shared with python -m validation (default {DEFAULT_CACHE})")
+    p.add_argument("--study", default=None, metavar="DIR",
+                   help="full tier: read study-size runs from DIR (examples/study_runs.py "
+                        "layout) instead of computing them; values DIR lacks are left out")
     p.add_argument("--list", action="store_true", help="print the figure names and exit")
     return p
 
@@ -79,6 +82,19 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{', '.join(FIGURES)} (see --list)", file=sys.stderr)
         return 2
     chosen = list(dict.fromkeys(args.names)) or list(FIGURES)
+    if args.study is not None:
+        if args.tier != "full":
+            p.print_usage(sys.stderr)
+            print(f"{p.prog}: error: --study {args.study} reads study-size runs: use it with "
+                  "--tier full", file=sys.stderr)
+            return 2
+        from paper_figures.dem_data import use_study_folder
+
+        try:
+            use_study_folder(args.study)
+        except FileNotFoundError as exc:
+            print(f"{p.prog}: error: --study: {exc}", file=sys.stderr)
+            return 2
     out = Path(args.out)
     cache = Path(args.cache)
     print(f"paper_figures: {len(chosen)} figure(s) -> {out}/ (tier {args.tier}, cache {cache})",
@@ -110,4 +126,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     n_skip = sum(r[1] == "skipped" for r in rows)
     n_fail = sum(r[1] == "FAILED" for r in rows)
     print(f"  {'total':<{width}}  {n_made} made, {n_skip} skipped, {n_fail} failed in {total:.1f} s")
+    if args.study is not None:
+        from paper_figures.dem_data import use_study_folder
+
+        use_study_folder(None)
     return 1 if n_fail else 0

@@ -156,6 +156,10 @@ class RunLog:
     cache: str = ""
     entries: list[tuple[str, bool, float]] = field(default_factory=list)
     injected: bool = False
+    #: runs read from a study folder (``--study``): (label, folder, wall s); runs the
+    #: study folder lacks and that were therefore left out of the figure: labels
+    study: list[tuple[str, str, float]] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)
 
     def add(self, label: str, *, cached: bool, seconds: float) -> None:
         self.entries.append((label, cached, seconds))
@@ -165,7 +169,12 @@ class RunLog:
             return "data injected by the caller"
         n = len(self.entries)
         k = sum(1 for _, c, _ in self.entries if c)
-        return f"{n} DEM run{'s' if n != 1 else ''} ({k} from the cache, {n - k} computed)"
+        text = f"{n} DEM run{'s' if n != 1 else ''} ({k} from the cache, {n - k} computed)"
+        if self.study:
+            text += f", {len(self.study)} from a study folder"
+        if self.missing:
+            text += f", {len(self.missing)} left out (not in the study folder)"
+        return text
 
     def text(self) -> str:
         """Caption text: every run, whether cached, and the cache folder."""
@@ -175,6 +184,11 @@ class RunLog:
         for label, cached, sec in self.entries:
             lines.append(f"  {label}: {'read from the cache' if cached else 'computed now'} "
                          f"(run wall time {sec:.1f} s)")
+        for label, folder, sec in self.study:
+            lines.append(f"  {label}: read from the study folder {folder} (examples/study_runs.py; "
+                         f"run wall time {sec / 60:.1f} min)")
+        for label in self.missing:
+            lines.append(f"  {label}: not in the study folder, left out of this figure")
         return "\n".join(lines)
 
 
@@ -310,10 +324,13 @@ def command_line(name: str, tier: str, cache: Path | str | None, out_dir: Path |
     >>> command_line("deposits", "fast", None, "figures_out")
     'python -m paper_figures --out figures_out --tier fast --cache validation_out/.rockboost_cache deposits'
     """
+    from paper_figures.dem_data import STUDY_FOLDER
+
     c = Path(cache) if cache is not None else DEFAULT_CACHE
+    study = ["--study", str(STUDY_FOLDER[0])] if tier == "full" and STUDY_FOLDER else []
     return " ".join(shlex.quote(a) for a in
                     ["python", "-m", "paper_figures", "--out", str(out_dir), "--tier", tier,
-                     "--cache", str(c), name])
+                     *study, "--cache", str(c), name])
 
 
 def as_mapping(data: Any) -> Mapping[Any, Any] | None:

@@ -76,42 +76,53 @@ def stress_spec(tier: str) -> Any:
                         "run__snapshot_interval": STRESS_SNAPSHOT_INTERVAL})
 
 
+def _case_runs(module: str, tier: str) -> list[Any]:
+    """The runs the validation case ``module`` declares for ``tier`` (shared cache)."""
+    import importlib
+
+    try:
+        return list(importlib.import_module(f"validation.cases.{module}").runs(tier))
+    except Exception:
+        return []
+
+
 def s2_specs(tier: str) -> list[Any]:
-    """S2 runs: those of the validation case ``zhao2017_s2_dem`` once it declares them, else one
-    per slope of :data:`S2_SLOPES` (override ``slope_deg``, issue 4's API).
+    """S2 runs: those of the validation case ``zhao2017_s2_dem`` (the CI-size scene
+    ``s2_zhao2017`` for the fast tier, ``s2_zhao2017_study`` for the full tier), else one per
+    slope of :data:`S2_SLOPES` (override ``slope_deg``, issue 4's API).
 
     Examples
     --------
     >>> all(s.scene == "s2_zhao2017" and "slope_deg" in s.overrides for s in s2_specs("fast"))
     True
+    >>> {s.scene for s in s2_specs("full")}
+    {'s2_zhao2017_study'}
     """
     from validation.core import RunSpec
 
-    try:
-        from validation.cases import zhao2017_s2_dem
-
-        declared = [s for s in zhao2017_s2_dem.runs(tier) if s.scene == S2]
-    except Exception:
-        declared = []
-    return declared or [RunSpec(S2, {"slope_deg": b}) for b in S2_SLOPES[tier]]
+    return _case_runs("zhao2017_s2_dem", tier) or [
+        RunSpec(S2 if tier == "fast" else f"{S2}_study", {"slope_deg": b}) for b in S2_SLOPES[tier]]
 
 
 def s3_specs(tier: str) -> list[Any]:
-    """S3 runs, one per configuration (override ``config``, issue 4's API).
+    """S3 runs, one per configuration (override ``config``, issue 4's API); the full tier
+    uses the study-size scene ``s3_zhao2018_study``.
 
     Examples
     --------
     >>> [s.overrides["config"] for s in s3_specs("fast")]
     ['T1', 'T2', 'T4', 'TJ1']
+    >>> {s.scene for s in s3_specs("full")}
+    {'s3_zhao2018_study'}
     """
     from validation.core import RunSpec
 
-    return [RunSpec(S3, {"config": c}) for c in S3_CONFIGS[tier]]
+    return [RunSpec(S3 if tier == "fast" else f"{S3}_study", {"config": c}) for c in S3_CONFIGS[tier]]
 
 
 def s4_specs(tier: str) -> list[Any]:
     """S4 runs (override ``config``): fast T1, T3, T4, T6 (joint strength 0 and 8.61 MPa, one
-    and two joints); full T1-T6.
+    and two joints); full T1-T6 of the study-size scene ``s4_lin2022_study``.
 
     Examples
     --------
@@ -120,7 +131,7 @@ def s4_specs(tier: str) -> list[Any]:
     """
     from validation.core import RunSpec
 
-    return [RunSpec(S4, {"config": c}) for c in S4_CONFIGS[tier]]
+    return [RunSpec(S4 if tier == "fast" else f"{S4}_study", {"config": c}) for c in S4_CONFIGS[tier]]
 
 
 def _is_result(x: Any) -> bool:
@@ -185,6 +196,66 @@ def _key(spec: Any) -> Any:
     return float(o["slope_deg"]) if "slope_deg" in o else spec.label()
 
 
+#: finished study-size runs used by the full tier instead of the cache/sweep (set by
+#: :func:`use_study_folder`, the CLI's ``--study DIR``): the folder, or None
+STUDY_FOLDER: list[Path] = []
+
+
+def use_study_folder(folder: str | Path | None) -> None:
+    """Read study-size runs from ``folder`` (the layout of ``examples/study_runs.py``:
+    ``folder/<scene>/<value>/result.npz``) for the full tier; None: stop doing so.
+
+    Runs of the full tier found there are read instead of being taken from the cache or
+    computed; runs of a scene that has a folder there but lacks the value are **left out**
+    of the figure (and listed as such in its caption) rather than computed — a study run
+    takes tens of minutes.  Scenes without a folder there go through the cache as usual.
+
+    Examples
+    --------
+    >>> use_study_folder(None); STUDY_FOLDER
+    []
+    """
+    STUDY_FOLDER.clear()
+    if folder is not None:
+        path = Path(folder)
+        if not path.is_dir():
+            raise FileNotFoundError(f"study folder {str(path)!r} does not exist")
+        STUDY_FOLDER.append(path)
+
+
+def _study_value(spec: Any) -> str | None:
+    o = spec.overrides
+    if set(o) == {"config"}:
+        return str(o["config"])
+    if set(o) == {"slope_deg"}:
+        return f"{float(o['slope_deg']):g}"
+    return None
+
+
+def _from_study(specs: list[Any], log: RunLog) -> tuple[dict[Any, Any], list[Any]]:
+    """Study-folder runs of ``specs`` and the specs left to the cache."""
+    import json
+
+    from dem.observe import load_result
+
+    found: dict[Any, Any] = {}
+    rest = []
+    for spec in specs:
+        value = _study_value(spec)
+        folder = STUDY_FOLDER[0] / spec.scene if STUDY_FOLDER else None
+        if value is None or folder is None or not folder.is_dir():
+            rest.append(spec)
+            continue
+        run = folder / value
+        if (run / "result.npz").is_file() and (run / "observables.json").is_file():
+            found[_key(spec)] = load_result(run / "result.npz")
+            wall = float(json.loads((run / "observables.json").read_text()).get("wall_s", 0.0))
+            log.study.append((spec.label(), str(STUDY_FOLDER[0]), wall))
+        else:
+            log.missing.append(spec.label())
+    return found, rest
+
+
 def scene_runs(scene: str, specs: list[Any] | None, data: dict[str, dict[Any, Any]] | None,
                cache: Path | None, log: RunLog, *, tier: str = "fast",
                required: bool = True) -> dict[Any, Any] | None:
@@ -210,8 +281,15 @@ def scene_runs(scene: str, specs: list[Any] | None, data: dict[str, dict[Any, An
         return None
     if specs is None:
         raise ValueError("specs needed when no data is injected")
-    res = load_runs(specs, cache, log, tier=tier)
-    return {_key(s): res[s] for s in specs}
+    study: dict[Any, Any] = {}
+    if tier == "full" and STUDY_FOLDER:
+        study, specs = _from_study(list(specs), log)
+    res = load_runs(specs, cache, log, tier=tier) if specs else {}
+    out = {_key(s): res[s] for s in specs}
+    out.update(study)
+    if not out and required:
+        raise FigureUnavailable(f"no run of {scene!r} in the study folder {STUDY_FOLDER[0]}")
+    return out
 
 
 def stress_run(tier: str, cache: Path | None, data: Any, log: RunLog) -> Any:

@@ -7,7 +7,8 @@ from ``DIR``.
 
 ``compare-lammps SCENE [--np N] [--threads T] [--out DIR] [--plot PNG] [--json PATH]
 [--perturb EPS] [--set ...]`` runs both codes and prints the comparison
-(:func:`dem.lammps.compare.compare_lammps`).
+(:func:`dem.lammps.compare.compare_lammps`); with ``--ensemble K`` it compares the means of K
+perturbed runs per code instead (:func:`dem.lammps.ensemble.compare_ensemble`).
 
 Exit codes: 0 success; 2 bad input (a scene or effect that cannot be exported, a bad
 ``--set``) **or LAMMPS not installed** (``lmp`` not on PATH and ``ROCKBOOST_LMP`` unset;
@@ -65,6 +66,8 @@ def _compare(args: argparse.Namespace) -> int:
         return EXIT_NO_LAMMPS
     if args.np < 1:
         raise SceneError(f"--np {args.np}: expected a positive number of MPI ranks")
+    if args.ensemble is not None:
+        return _compare_ensemble(scene, args)
     try:
         cmp = compare_lammps(scene, out=args.out, nprocs=args.np, threads=args.threads,
                              timeout=args.timeout, quiet=False, perturbation=args.perturb)
@@ -80,6 +83,33 @@ def _compare(args: argparse.Namespace) -> int:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(cmp.to_dict(), fh, indent=2, default=float)
+        print(f"summary: {args.json}")
+    return 0
+
+
+def _compare_ensemble(scene: Any, args: argparse.Namespace) -> int:
+    from dem.lammps.ensemble import compare_ensemble
+    from dem.lammps.runner import LammpsError, LammpsNotFound
+
+    eps = 1e-6 if args.perturb is None else args.perturb
+    try:
+        res = compare_ensemble(scene, members=args.ensemble, perturbation=eps, nprocs=args.np,
+                               threads=args.threads, timeout=args.timeout, out=args.out,
+                               progress=lambda line: print(line, flush=True))
+    except ValueError as err:
+        raise SceneError(f"--ensemble/--perturb: {err}") from err
+    except LammpsNotFound as err:
+        print(f"error: {err}", file=sys.stderr)
+        return EXIT_NO_LAMMPS
+    except LammpsError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    print(res.report())
+    if args.plot:
+        print(f"figure: {res.plot(args.plot)}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(res.to_dict(), fh, indent=2, default=float)
         print(f"summary: {args.json}")
     return 0
 
@@ -111,6 +141,10 @@ def add_cli(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--perturb", type=float, default=None, metavar="EPS",
                    help="also compare rockboost with itself from positions perturbed by EPS x R "
                         "(the chaos floor), e.g. 1e-12")
+    c.add_argument("--ensemble", type=int, default=None, metavar="K",
+                   help="compare ensemble means of K runs per code from positions perturbed by "
+                        "--perturb x R (default 1e-6), with a rockboost-vs-rockboost control "
+                        "(dem.lammps.ensemble)")
     c.add_argument("--timeout", type=float, default=3600.0, help="LAMMPS timeout in s")
     c.add_argument("--set", **setter)
     c.set_defaults(func=_compare)
