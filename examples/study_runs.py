@@ -168,6 +168,60 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
     return rows
 
 
+def _order(value: float, reference: float) -> str:
+    ratio = value / reference
+    return f"2D/3D = {ratio:.2g} ({'same order' if 0.5 <= ratio <= 2.0 else 'differs'})"
+
+
+def s2_comparison(out: Path, tier: str = "study") -> list[str]:
+    """Sentences comparing the finished S2 runs with Zhao et al. 2017 (what agrees, what not)."""
+    fam = FAMILIES["s2"]
+    obs = {}
+    for v in fam["values"]:
+        f = out / fam[tier] / v / "observables.json"
+        if f.exists():
+            obs[float(v)] = json.loads(f.read_text())
+    rv = "zhao2017_reported_values"
+    lines = []
+    paper = {float(r["slope_deg"]): float(r["dem_ratio"])
+             for r in load_table("zhao2017_table2_momentum_boost").rows}
+    mid = [b for b in sorted(obs) if 50.0 <= b <= 80.0]
+    if len(mid) >= 2:
+        bs = [obs[b]["boost"] for b in mid]
+        rising = all(b2 > b1 for b1, b2 in zip(bs, bs[1:], strict=False))
+        lines.append(f"- boost vs slope over {', '.join(f'{b:g}' for b in mid)} deg: "
+                     f"{' : '.join(f'{x:.3g}' for x in bs)} (3D: "
+                     f"{' : '.join(f'{paper[b]:.3g}' for b in mid)}) -> "
+                     f"{'rises with the slope like the 3D row: trend agrees' if rising else 'does not rise monotonically: trend differs'}")
+    for b in mid:
+        lines.append(f"- boost at {b:g} deg: {obs[b]['boost']:.3g} vs {paper[b]:.3g}, "
+                     + _order(obs[b]["boost"], paper[b]))
+    if 90.0 in obs:
+        lines.append(f"- boost at 90 deg: {obs[90.0]['boost']:.3g} (3D: inf, p_h0 = 0 before impact)")
+    above = [b for b in sorted(obs) if obs[b]["boost"] > 0.05]
+    if above:
+        crit = ref(rv, "critical_slope_for_boost_min_deg").value
+        lines.append(f"- smallest finished slope with a boost > 5 %: {min(above):g} deg (3D: from ~{crit:g} deg;"
+                     f" finished slopes {', '.join(f'{b:g}' for b in sorted(obs))})")
+    for b in (40.0, 90.0):
+        if b in obs:
+            z = ref(rv, "damage_ratio", condition=f"slope {b:g} deg").value
+            lines.append(f"- damage ratio at {b:g} deg: {obs[b]['damage']:.3g} vs {z:.3g}, "
+                         + _order(obs[b]["damage"], z))
+    if 70.0 in obs:
+        z = ref(rv, "fragmentation_energy_fraction").value
+        lines.append(f"- E_frag/E0 at 70 deg: {obs[70.0]['E_frag_over_E0']:.3g} vs {z:.3g}, "
+                     + _order(obs[70.0]["E_frag_over_E0"], z))
+        z = ref(rv, "dissipated_energy_fraction_min").value
+        d = obs[70.0]["E_diss_over_E0"]
+        lines.append(f"- E_diss/E0 at 70 deg: {d:.3g} vs >= {z:.2g}: "
+                     f"{'agrees' if d >= z else 'below the 3D value'}")
+    missing = [v for v in fam["values"] if float(v) not in obs]
+    if missing:
+        lines.append(f"- not run yet: {', '.join(missing)} deg")
+    return lines
+
+
 def write_table(family: str, out: Path, tier: str = "study") -> str:
     """Print and save the table of ``family`` (markdown and CSV); returns the markdown."""
     rows = table_rows(family, out, tier)
@@ -177,13 +231,8 @@ def write_table(family: str, out: Path, tier: str = "study") -> str:
     md = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     md += ["| " + " | ".join(r.get(c, "-") for c in cols) + " |" for r in rows]
     if family == "s2":
-        notes = [f"- Zhao 2017 (3D, text): damage {ref('zhao2017_reported_values', 'damage_ratio', condition=c).value:g}"
-                 f" at {c}" for c in ("slope 40 deg", "slope 90 deg")]
-        notes.append("- Zhao 2017 (3D, text): E_frag/E0 "
-                     f"{ref('zhao2017_reported_values', 'fragmentation_energy_fraction').value:g}, "
-                     f"E_diss/E0 >= {ref('zhao2017_reported_values', 'dissipated_energy_fraction_min').value:g}"
-                     " at 70 deg; boost > 5 % from ~45 deg")
-        md += ["", *notes]
+        md += ["", "2D (this table) vs Zhao et al. 2017 (3D DEM; `validation/reference`): trends and "
+               "orders of magnitude (same order = within a factor 2):", *s2_comparison(out, tier)]
     text = "\n".join(md) + "\n"
     (out / f"{family}_table.md").write_text(text)
     with (out / f"{family}_table.csv").open("w", newline="") as fh:
