@@ -265,3 +265,46 @@ def split_work(start, nch):
             i += 1
         out[c] = i
     return out
+
+
+#: relative cost of a list entry in contact and of one out of contact (and of a disk), the
+#: ratio measured on bench_kink (N = 1e4): ~22 ns per contact, ~2 ns per entry not touching
+COST_CONTACT, COST_ENTRY = 10.0, 1.0
+
+
+@njit(cache=True)
+def split_cost(start, nbr, x, y, r, nch):
+    """Chunk boundaries like :func:`split_work`, balanced by estimated cost: each disk
+    costs ``COST_ENTRY`` plus, per list entry, ``COST_CONTACT`` when the pair overlaps now
+    and ``COST_ENTRY`` otherwise (contacts dominate the pair loop).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.array([0.0, 1.0, 2.0, 10.0, 11.0, 20.0])
+    >>> r = np.full(6, 0.6)
+    >>> start = np.array([0, 2, 3, 3, 4, 4, 4]); nbr = np.array([1, 2, 2, 4])
+    >>> split_cost(start, nbr, x, np.zeros(6), r, 2).tolist()
+    [0, 2, 6]
+    """
+    n = start.shape[0] - 1
+    cum = np.empty(n + 1)
+    cum[0] = 0.0
+    for i in range(n):
+        c = COST_ENTRY
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            rs = r[i] + r[j]
+            c += COST_CONTACT if dx * dx + dy * dy < rs * rs else COST_ENTRY
+        cum[i + 1] = cum[i] + c
+    out = np.zeros(nch + 1, dtype=np.int64)
+    out[nch] = n
+    i = 0
+    for c in range(1, nch):
+        target = cum[n] * c / nch
+        while i < n and cum[i] < target:
+            i += 1
+        out[c] = i
+    return out
