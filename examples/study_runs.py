@@ -13,6 +13,7 @@ Usage::
     python examples/study_runs.py run s3 --values T1 TJ1 --out study_out --threads 2
     python examples/study_runs.py table s2 --out study_out                   # print + save
     python examples/study_runs.py run s2 --values 40 --tier ci --out ci_out  # CI-size scene
+    python examples/study_runs.py adopt s2 --values 70 --from RUN_DIR --commit abc1234 --out study_out
 
 Layout: ``OUT/<scene>/<value>/`` holds the run (``result.npz``, ``scene.json``,
 ``meta.json``, see :func:`dem.run`) and ``observables.json`` (this script's measures, the
@@ -122,6 +123,49 @@ def run_one(family: str, value: str, out: Path, tier: str, threads: int, progres
     (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
     print(f"{name} {fam['key']}={value}: done in {wall / 60:.1f} min; boost {obs['boost']:.3g}, "
           f"damage {obs['damage']:.3g}, fragments {obs['fragments']}", flush=True)
+    return folder
+
+
+def _numbers_as_float(tree: Any) -> Any:
+    """``tree`` with every int (not bool) as float: 70 and 70.0 are the same override."""
+    if isinstance(tree, dict):
+        return {k: _numbers_as_float(v) for k, v in tree.items()}
+    if isinstance(tree, (list, tuple)):
+        return [_numbers_as_float(v) for v in tree]
+    if isinstance(tree, int) and not isinstance(tree, bool):
+        return float(tree)
+    return tree
+
+
+def adopt(family: str, value: str, source: Path, out: Path, tier: str, commit: str) -> Path:
+    """Take a run made elsewhere with ``dem.run(scene, out=source)`` into the layout.
+
+    The scene recorded in ``source/result.npz`` must be the family's scene with the
+    value's override (the same scene tree, numbers compared as floats); wall time and threads come from the
+    run's ``meta.json``.
+    """
+    import shutil
+
+    from dem.observe import load_result
+
+    fam = FAMILIES[family]
+    name = fam[tier]
+    result = load_result(source / "result.npz")
+    expect = dem.load_scene(name, **{fam["key"]: fam["cast"](value)}).to_dict()
+    if _numbers_as_float(result.scene) != _numbers_as_float(expect):
+        raise SystemExit(f"{source}: its scene is not {name} with {fam['key']}={value}")
+    folder = out / name / value
+    folder.mkdir(parents=True, exist_ok=True)
+    for f in ("result.npz", "scene.json", "meta.json"):
+        if (source / f).exists():
+            shutil.copy2(source / f, folder / f)
+    obs = family_observables(family, result, value)
+    timing = result.meta.get("timing", {})
+    obs.update(scene=name, value=value, threads=int(result.meta.get("threads", 1)),
+               wall_s=float(timing.get("run_s", math.nan)), commit=commit,
+               steps=int(result.meta.get("steps", 0)), adopted_from=str(source))
+    (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
+    print(f"{name} {fam['key']}={value}: adopted from {source}")
     return folder
 
 
@@ -245,19 +289,26 @@ def write_table(family: str, out: Path, tier: str = "study") -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("action", choices=("run", "table"))
+    p.add_argument("action", choices=("run", "table", "adopt"))
     p.add_argument("family", choices=tuple(FAMILIES))
     p.add_argument("--values", nargs="+", help="slopes (s2) or configs (s3, s4); default: all")
     p.add_argument("--out", type=Path, default=Path("study_out"))
     p.add_argument("--tier", choices=("study", "ci"), default="study")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--from", dest="source", type=Path,
+                   help="adopt: the folder of a finished dem.run (result.npz, meta.json)")
+    p.add_argument("--commit", default="unknown", help="adopt: the commit that made that run")
     a = p.parse_args(argv)
     fam = FAMILIES[a.family]
     values = a.values or list(fam["values"])
     bad = [v for v in values if v not in fam["values"]]
     if bad:
         p.error(f"--values {bad}: valid for {a.family} are {list(fam['values'])}")
+    if a.action == "adopt":
+        if a.source is None or len(values) != 1:
+            p.error("adopt needs --from DIR and exactly one --values")
+        adopt(a.family, values[0], a.source, a.out, a.tier, a.commit)
     if a.action == "run":
         for v in values:
             run_one(a.family, v, a.out, a.tier, a.threads, not a.quiet)
