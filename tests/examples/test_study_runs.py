@@ -1,0 +1,64 @@
+"""examples/study_runs.py: the table and the Zhao 2017 comparison built from finished runs."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+SPEC = importlib.util.spec_from_file_location(
+    "study_runs", Path(__file__).resolve().parents[2] / "examples" / "study_runs.py")
+study_runs = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(study_runs)
+
+
+def _obs(boost: float, damage: float, frag: float = 0.02, diss: float = 0.95) -> dict:
+    return {"n_particles": 21345, "boost": boost, "damage": damage, "fragments": 40,
+            "weibull_d_c": 0.3, "weibull_nu": 2.0, "weibull_r2": 0.95, "E_frag_over_E0": frag,
+            "E_diss_over_E0": diss, "residual": 3e-4, "L_s": 0.9, "L95": 0.7, "L_c": 0.25,
+            "H_over_L": 0.2, "wall_s": 3600.0, "threads": 1, "commit": "abc1234"}
+
+
+def _write(out: Path, value: str, obs: dict) -> None:
+    d = out / "s2_zhao2017_study" / value
+    d.mkdir(parents=True)
+    (d / "observables.json").write_text(json.dumps(obs))
+
+
+def test_s2_table_rows_and_comparison(tmp_path: Path) -> None:
+    _write(tmp_path, "40", _obs(0.01, 0.30))
+    _write(tmp_path, "60", _obs(0.19, 0.35))
+    _write(tmp_path, "70", _obs(0.52, 0.48, frag=0.0188))
+    _write(tmp_path, "90", _obs(math.inf, 0.70))
+    rows = study_runs.table_rows("s2", tmp_path)
+    assert [r["slope_deg"] for r in rows] == ["40", "60", "70", "90"]
+    assert rows[1]["boost 3D (Zhao T2)"] == "0.091" and rows[3]["boost"] == "inf"
+    text = "\n".join(study_runs.s2_comparison(tmp_path))
+    assert "trend agrees" in text
+    assert "boost at 60 deg: 0.19 vs 0.091, 2D/3D = 2.1 (differs)" in text
+    assert "damage ratio at 40 deg: 0.3 vs 0.396, 2D/3D = 0.76 (same order)" in text
+    assert "E_frag/E0 at 70 deg: 0.0188 vs 0.0395, 2D/3D = 0.48 (differs)" in text
+    assert "not run yet: 50, 80 deg" in text
+    md = study_runs.write_table("s2", tmp_path)
+    assert (tmp_path / "s2_table.md").read_text() == md
+    assert (tmp_path / "s2_table.csv").read_text().count("\n") == 5
+
+
+def test_falling_boost_is_reported_as_a_differing_trend(tmp_path: Path) -> None:
+    _write(tmp_path, "60", _obs(0.5, 0.35))
+    _write(tmp_path, "70", _obs(0.2, 0.48))
+    assert "trend differs" in "\n".join(study_runs.s2_comparison(tmp_path))
+
+
+def test_table_without_runs_and_bad_values_are_refused(tmp_path: Path) -> None:
+    with pytest.raises(SystemExit, match="no finished s2 runs"):
+        study_runs.write_table("s2", tmp_path)
+    with pytest.raises(SystemExit):
+        study_runs.main(["run", "s2", "--values", "45", "--out", str(tmp_path)])
+
+
+def test_override_numbers_compare_as_floats() -> None:
+    assert study_runs._numbers_as_float({"a": [70, True], "b": 1.5}) == {"a": [70.0, True], "b": 1.5}
