@@ -208,11 +208,10 @@ def _chunked_pairs(pair_src: str, per_i: str) -> str:
     Chunk ``c`` owns the disks ``pb[c] <= i < pb[c + 1]`` (equal shares of the estimated
     cost, :func:`dem.neighbours.split_cost`): walking them in descending order it resets
     and computes their per-disk forces and then their pairs ``(i, j > i)``, exactly as the
-    serial kernel does.  A
-    pair's reaction on ``j`` goes straight to ``fx[j]`` (and ``fy``, ``tq``, ``pf``)
-    when ``j`` is owned by the same chunk — no other thread touches it — and to the
-    chunk's private buffer row otherwise (``j`` beyond the chunk's last disk); the
-    buffers are added in a fixed order afterwards (:data:`PAR_REDUCE_INNER`).
+    serial kernel does.  A pair's reaction on ``j`` goes straight to ``fx[j]`` (and ``fy``,
+    ``tq``, ``pf``) when ``j`` is owned by the same chunk — no other thread touches it —
+    and to the chunk's private buffer row otherwise (``j`` beyond the chunk's last disk);
+    the buffers are added in a fixed order afterwards (:data:`PAR_REDUCE_INNER`).
     """
     src = pair_src.replace(
         "for i in range(n):\n",

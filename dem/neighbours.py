@@ -243,30 +243,6 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
     return out
 
 
-@njit(cache=True)
-def split_work(start, nch):
-    """Chunk boundaries ``b`` (length ``nch + 1``) over disks such that each chunk
-    ``b[c] <= i < b[c + 1]`` holds about the same number of list entries.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> split_work(np.array([0, 4, 4, 5, 8]), 2).tolist()
-    [0, 1, 4]
-    """
-    n = start.shape[0] - 1
-    out = np.zeros(nch + 1, dtype=np.int64)
-    out[nch] = n
-    total = start[n]
-    i = 0
-    for c in range(1, nch):
-        target = (total * c) // nch
-        while i < n and start[i] < target:
-            i += 1
-        out[c] = i
-    return out
-
-
 #: relative cost of a list entry in contact and of one out of contact (and of a disk), the
 #: ratio measured on bench_kink (N = 1e4): ~22 ns per contact, ~2 ns per entry not touching
 COST_CONTACT, COST_ENTRY = 10.0, 1.0
@@ -274,7 +250,8 @@ COST_CONTACT, COST_ENTRY = 10.0, 1.0
 
 @njit(cache=True)
 def split_cost(start, nbr, x, y, r, nch):
-    """Chunk boundaries like :func:`split_work`, balanced by estimated cost: each disk
+    """Chunk boundaries ``b`` (length ``nch + 1``) over disks, chunk ``c`` holding
+    ``b[c] <= i < b[c + 1]``, balanced by estimated cost: each disk
     costs ``COST_ENTRY`` plus, per list entry, ``COST_CONTACT`` when the pair overlaps now
     and ``COST_ENTRY`` otherwise (contacts dominate the pair loop).
 
