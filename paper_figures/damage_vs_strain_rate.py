@@ -95,7 +95,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         for b, e, d in zhao_points():
             axes[0].plot([e], [d], "s", color=style.COLORS[1], mfc="w",
                          label="Zhao 2017 (3D), reported" if b == 40.0 else None)
-        axes[0].legend(loc="lower right")
+        axes[0].legend(loc="upper left")  # the damage rises to the right
         for k, ax in enumerate(axes):
             style.panel_label(ax, "abc"[k])
         fig.suptitle("S2 bonded block: damage and fragmentation vs impact strain rate", fontsize=8)
