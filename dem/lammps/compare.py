@@ -33,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
@@ -45,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+from dem.effects.base import SceneError
 from dem.lammps.export import export_scene
 from dem.lammps.runner import LammpsRun, parse_dump, run_lammps
 from dem.scene import Scene
@@ -57,8 +59,11 @@ __all__ = [
     "contacts_per_particle",
     "lammps_series",
     "machine",
+    "perturbed",
+    "plot_histories",
     "run_rockboost",
     "series_difference",
+    "window_slices",
 ]
 
 #: Compared series: name -> description.
@@ -251,6 +256,58 @@ def _agree_until(t: np.ndarray, lmp: np.ndarray, rb: np.ndarray, tol: float = AG
     return float(t[k - 1]) if k > 0 else 0.0
 
 
+def window_slices(t: np.ndarray, t_imp: float, t_thr: float) -> dict[str, slice]:
+    """Sample ranges of the windows ``to_impact``, ``through_impact`` and ``full``.
+
+    The impact lies between two outputs: ``to_impact`` includes the first sample after it;
+    ``through_impact`` runs to the sample at ``t_thr`` (and at least that far).
+
+    Examples
+    --------
+    >>> window_slices(np.arange(6) * 0.1, 0.25, 0.4)
+    {'to_impact': slice(0, 4, None), 'through_impact': slice(0, 5, None), 'full': slice(0, 6, None)}
+    """
+    i_imp = int(np.searchsorted(t, t_imp, side="left"))
+    i_thr = int(np.searchsorted(t, t_thr, side="right"))
+    return {"to_impact": slice(0, i_imp + 1), "through_impact": slice(0, max(i_thr, i_imp + 1)),
+            "full": slice(0, len(t))}
+
+
+def perturbed(scene: Scene, eps: float, seed: int) -> Scene:
+    """A copy of ``scene`` with positions moved by ``eps`` × radius (Gaussian, ``seed``).
+
+    Parameters
+    ----------
+    scene : Scene
+    eps : float
+        Standard deviation of the displacement of x and y, in units of each disk's
+        radius (dimensionless, ``0 <= eps <= 1e-3``: a perturbation, not a new packing).
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+
+    Returns
+    -------
+    Scene
+
+    Examples
+    --------
+    >>> import dem
+    >>> s = dem.load_scene("free_fall")
+    >>> p = perturbed(s, 1e-6, 0)
+    >>> bool(abs(p.particles.x - s.particles.x).max() < 1e-4 * s.particles.radius.max())
+    True
+    """
+    if not (math.isfinite(eps) and 0.0 <= eps <= 1e-3):
+        raise SceneError(f"perturbation = {eps!r}: expected 0 <= eps <= 1e-3 (a fraction of the "
+                         "radius)")
+    other = copy.deepcopy(scene)
+    rng = np.random.default_rng(seed)
+    p = other.particles
+    p.x += eps * p.radius * rng.standard_normal(p.n)
+    p.y += eps * p.radius * rng.standard_normal(p.n)
+    return other
+
+
 def compare_series(lmp: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: float,
                    t_impact: float | None) -> dict[str, Any]:
     """Align two sets of series by step and compute the differences (module docstring).
@@ -291,9 +348,7 @@ def compare_series(lmp: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: fl
         t_thr = float(t[k])
     else:
         t_thr = float(t[-1])
-    # the impact sample itself lies between outputs: include the first sample after it
-    i_imp = int(np.searchsorted(t, t_imp, side="left"))
-    i_thr = int(np.searchsorted(t, t_thr, side="right"))
+    win = window_slices(t, t_imp, t_thr)
     out: dict[str, Any] = {
         "alignment": "by step: both start at t = 0 from the same state with the same dt and "
                      "sample after the same steps (t = step * dt)",
@@ -302,13 +357,8 @@ def compare_series(lmp: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: fl
     }
     for name in SERIES:
         a, b = lmp[name][il], rb[name][ir]
-        out[name] = {
-            "to_impact": series_difference(a[:i_imp + 1], b[:i_imp + 1]),
-            "through_impact": series_difference(a[:max(i_thr, i_imp + 1)],
-                                                b[:max(i_thr, i_imp + 1)]),
-            "full": series_difference(a, b),
-            "agree_until": _agree_until(t, a, b),
-        }
+        out[name] = {w: series_difference(a[sl], b[sl]) for w, sl in win.items()}
+        out[name]["agree_until"] = _agree_until(t, a, b)
     return out
 
 
@@ -400,42 +450,71 @@ class Comparison:
 
     def plot(self, path: str | Path) -> Path:
         """Write a PNG of the five series of both codes and their difference."""
-        import matplotlib
+        d = self.differences
+        return plot_histories(
+            self.lammps, self.rockboost, self.dt, path,
+            diff_title="|LAMMPS - rockboost| / running max|rockboost|",
+            marks=((d["t_impact"], "-"), (d["t_through"], "--")),
+            suptitle=f"{self.scene}: rockboost vs LAMMPS ({self.n_particles} disks; grey: "
+                     "impact, dashed: post-impact peak of |p_x|)")
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
 
-        lm, rb = self.lammps, self.rockboost
-        common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
-        t = common * self.dt
-        fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
-        for ax, name in zip(axes.ravel(), [*SERIES, "diff"], strict=True):
-            if name == "diff":
-                for key in SERIES:
-                    sc = np.maximum.accumulate(np.abs(rb[key][ir]))
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        rel = np.abs(lm[key][il] - rb[key][ir]) / np.where(sc > 0, sc, np.nan)
-                    ax.semilogy(t, rel, label=key)
-                ax.axhline(AGREE, color="k", lw=0.8, ls=":")
-                ax.set_title("|LAMMPS - rockboost| / running max|rockboost|")
-                ax.legend(fontsize=7)
-            else:
-                ax.plot(t, rb[name][ir], "-", label="rockboost")
-                ax.plot(t, lm[name][il], "--", label="LAMMPS")
-                ax.set_title(SERIES[name], fontsize=9)
-                ax.legend(fontsize=7)
-            for tt, ls in ((self.differences["t_impact"], "-"),
-                           (self.differences["t_through"], "--")):
-                if tt is not None:
-                    ax.axvline(tt, color="grey", lw=0.7, ls=ls)
-            ax.set_xlabel("t (s)")
-        fig.suptitle(f"{self.scene}: rockboost vs LAMMPS ({self.n_particles} disks; grey: "
-                     "impact, dashed: post-impact peak of |p_x|)", fontsize=10)
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        return path
+def plot_histories(lm: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: float,
+                   path: str | Path, *, suptitle: str, diff_title: str,
+                   marks: tuple[tuple[float | None, str], ...] = ()) -> Path:
+    """PNG of the :data:`SERIES` of LAMMPS (``lm``) and rockboost (``rb``), aligned by step,
+    and of their running normalised difference.
+
+    Where a series ``q`` comes with ``q_se`` (ensemble means), a ±2 SE band is drawn.
+    ``marks`` are ``(t, line style)`` pairs drawn as grey verticals on every panel (``t``
+    None: not drawn).  Returns the path written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> s = {"step": np.arange(3), **{k: np.arange(3.0) for k in SERIES}}
+    >>> other = {k: v + 0.01 if k != "step" else v for k, v in s.items()}
+    >>> p = plot_histories(other, s, 0.1, Path(tempfile.mkdtemp()) / "h.png", suptitle="x",
+    ...                    diff_title="d", marks=((0.1, "-"), (None, "--")))
+    >>> p.is_file()
+    True
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
+    t = common * dt
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
+    for ax, name in zip(axes.ravel(), [*SERIES, "diff"], strict=True):
+        if name == "diff":
+            for key in SERIES:
+                sc = np.maximum.accumulate(np.abs(rb[key][ir]))
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    rel = np.abs(lm[key][il] - rb[key][ir]) / np.where(sc > 0, sc, np.nan)
+                ax.semilogy(t, rel, label=key)
+            ax.axhline(AGREE, color="k", lw=0.8, ls=":")
+            ax.set_title(diff_title, fontsize=9)
+        else:
+            for src, idx, lab, ls in ((rb, ir, "rockboost", "-"), (lm, il, "LAMMPS", "--")):
+                mu = src[name][idx]
+                ax.plot(t, mu, ls, label=lab)
+                if f"{name}_se" in src:
+                    se = src[f"{name}_se"][idx]
+                    ax.fill_between(t, mu - 2 * se, mu + 2 * se, alpha=0.25)
+            ax.set_title(SERIES[name], fontsize=9)
+        ax.legend(fontsize=7)
+        for tt, ls in marks:
+            if tt is not None:
+                ax.axvline(tt, color="grey", lw=0.7, ls=ls)
+        ax.set_xlabel("t (s)")
+    fig.suptitle(suptitle, fontsize=10)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _pc(x: float) -> str:
@@ -481,7 +560,8 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, nprocs: int =
     LammpsNotFound
         If ``lmp`` (or ``mpirun``) is missing.
     SceneError
-        If the scene cannot be exported.
+        If the scene cannot be exported, or ``perturbation`` is outside 0 … 1e-3
+        (:func:`perturbed`; checked before LAMMPS runs).
 
     Examples
     --------
@@ -490,6 +570,8 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, nprocs: int =
     >>> c.differences["px"]["full"] < 0.02  # doctest: +SKIP
     True
     """
+    # the perturbed copy first: a bad perturbation is refused before LAMMPS runs
+    other = perturbed(scene, perturbation, 0) if perturbation else None
     with tempfile.TemporaryDirectory(prefix="rockboost_cmp_") as tmp:
         d = Path(out) if out is not None else Path(tmp)
         ex = export_scene(scene, d, quiet=quiet)
@@ -503,14 +585,7 @@ def compare_lammps(scene: Scene, *, out: str | Path | None = None, nprocs: int =
     t_imp = float(ev["t"]) if ev else None
     diffs = compare_series(lm, rb, scene.dt, t_imp)
     chaos = None
-    if perturbation:
-        import copy
-
-        other = copy.deepcopy(scene)
-        rng = np.random.default_rng(0)
-        p = other.particles
-        p.x += perturbation * p.radius * rng.standard_normal(p.n)
-        p.y += perturbation * p.radius * rng.standard_normal(p.n)
+    if other is not None:
         chaos = compare_series(run_rockboost(other, threads=threads)["series"], rb, scene.dt,
                                t_imp)
         chaos["perturbation"] = perturbation

@@ -34,7 +34,6 @@ Examples
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 import tempfile
@@ -46,7 +45,17 @@ from typing import Any
 
 import numpy as np
 
-from dem.lammps.compare import AGREE, SERIES, compare_series, lammps_series, machine, run_rockboost
+from dem.lammps.compare import (
+    AGREE,
+    SERIES,
+    compare_series,
+    lammps_series,
+    machine,
+    perturbed,
+    plot_histories,
+    run_rockboost,
+    window_slices,
+)
 from dem.lammps.export import export_scene
 from dem.lammps.runner import run_lammps
 from dem.scene import Scene
@@ -54,41 +63,6 @@ from dem.scene import Scene
 __all__ = ["EnsembleComparison", "compare_ensemble", "perturbed"]
 
 WINDOWS = ("to_impact", "through_impact", "full")
-
-
-def perturbed(scene: Scene, eps: float, seed: int) -> Scene:
-    """A copy of ``scene`` with positions moved by ``eps`` × radius (Gaussian, ``seed``).
-
-    Parameters
-    ----------
-    scene : Scene
-    eps : float
-        Standard deviation of the displacement of x and y, in units of each disk's
-        radius (dimensionless, ``0 <= eps <= 1e-3``: a perturbation, not a new packing).
-    seed : int
-        Seed of ``numpy.random.default_rng``.
-
-    Returns
-    -------
-    Scene
-
-    Examples
-    --------
-    >>> import dem
-    >>> s = dem.load_scene("free_fall")
-    >>> p = perturbed(s, 1e-6, 0)
-    >>> bool(abs(p.particles.x - s.particles.x).max() < 1e-4 * s.particles.radius.max())
-    True
-    """
-    if not (math.isfinite(eps) and 0.0 <= eps <= 1e-3):
-        raise ValueError(f"perturbation = {eps!r}: expected 0 <= eps <= 1e-3 (a fraction of the "
-                         "radius)")
-    other = copy.deepcopy(scene)
-    rng = np.random.default_rng(seed)
-    p = other.particles
-    p.x += eps * p.radius * rng.standard_normal(p.n)
-    p.y += eps * p.radius * rng.standard_normal(p.n)
-    return other
 
 
 def _mean_series(members: Sequence[dict[str, np.ndarray]], names: Sequence[str]
@@ -107,18 +81,10 @@ def _mean_series(members: Sequence[dict[str, np.ndarray]], names: Sequence[str]
     return out
 
 
-def _windows(t: np.ndarray, t_imp: float, t_thr: float) -> dict[str, slice]:
-    """Sample ranges of the windows, as :func:`dem.lammps.compare.compare_series` cuts them."""
-    i_imp = int(np.searchsorted(t, t_imp, side="left"))
-    i_thr = int(np.searchsorted(t, t_thr, side="right"))
-    return {"to_impact": slice(0, i_imp + 1), "through_impact": slice(0, max(i_thr, i_imp + 1)),
-            "full": slice(0, len(t))}
-
-
 def _floor(lm: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: float, t_imp: float,
            t_thr: float) -> dict[str, dict[str, float]]:
     common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
-    win = _windows(common * dt, t_imp, t_thr)
+    win = window_slices(common * dt, t_imp, t_thr)
     out = {}
     for name in SERIES:
         band = 2.0 * np.sqrt(lm[f"{name}_se"][il] ** 2 + rb[f"{name}_se"][ir] ** 2)
@@ -196,41 +162,12 @@ class EnsembleComparison:
 
     def plot(self, path: str | Path) -> Path:
         """PNG of the ensemble means ± 2 SE of both codes and their difference."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        lm, rb = self.lammps, self.rockboost
-        common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
-        t = common * self.dt
-        fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
-        for ax, name in zip(axes.ravel(), [*SERIES, "diff"], strict=True):
-            if name == "diff":
-                for key in SERIES:
-                    sc = np.maximum.accumulate(np.abs(rb[key][ir]))
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        rel = np.abs(lm[key][il] - rb[key][ir]) / np.where(sc > 0, sc, np.nan)
-                    ax.semilogy(t, rel, label=key)
-                ax.axhline(AGREE, color="k", lw=0.8, ls=":")
-                ax.set_title("|mean_L - mean_R| / running max|mean_R|", fontsize=9)
-            else:
-                for src, idx, lab, ls in ((rb, ir, "rockboost", "-"), (lm, il, "LAMMPS", "--")):
-                    mu, se = src[name][idx], src[f"{name}_se"][idx]
-                    ax.plot(t, mu, ls, label=lab)
-                    ax.fill_between(t, mu - 2 * se, mu + 2 * se, alpha=0.25)
-                ax.set_title(SERIES[name], fontsize=9)
-            ax.legend(fontsize=7)
-            ax.axvline(self.impact["mean"], color="grey", lw=0.7)
-            ax.axvline(self.differences["t_through"], color="grey", lw=0.7, ls="--")
-            ax.set_xlabel("t (s)")
-        fig.suptitle(f"{self.scene}: ensemble means ± 2 SE, {self.members} members per code "
-                     f"(grey: impact, dashed: post-impact peak of |p_x|)", fontsize=10)
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        return path
+        return plot_histories(
+            self.lammps, self.rockboost, self.dt, path,
+            diff_title="|mean_L - mean_R| / running max|mean_R|",
+            marks=((self.impact["mean"], "-"), (self.differences["t_through"], "--")),
+            suptitle=f"{self.scene}: ensemble means ± 2 SE, {self.members} members per code "
+                     "(grey: impact, dashed: post-impact peak of |p_x|)")
 
 
 def _pc(x: float) -> str:
