@@ -105,6 +105,16 @@ def family_observables(family: str, result: Any, value: str) -> dict[str, Any]:
     return out
 
 
+def record(folder: Path, family: str, result: Any, value: str, **meta: Any) -> dict[str, Any]:
+    """Write ``folder/observables.json``: the family's observables of ``result``, its scene,
+    value and step count, and ``meta`` (threads, wall time, commit, …); returns it."""
+    obs = family_observables(family, result, value)
+    obs.update(scene=str(result.scene["scene"]["name"]), value=value,
+               steps=int(result.meta.get("steps", 0)), **meta)
+    (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
+    return obs
+
+
 def run_one(family: str, value: str, out: Path, tier: str, threads: int, progress: bool) -> Path:
     """Run one configuration unless ``OUT/<scene>/<value>/observables.json`` exists."""
     fam = FAMILIES[family]
@@ -117,10 +127,7 @@ def run_one(family: str, value: str, out: Path, tier: str, threads: int, progres
     t0 = time.perf_counter()
     result = dem.run(scene, out=folder, progress=progress, threads=threads)
     wall = time.perf_counter() - t0
-    obs = family_observables(family, result, value)
-    obs.update(scene=name, value=value, threads=threads, wall_s=wall, commit=_commit(),
-               steps=int(result.meta.get("steps", 0)))
-    (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
+    obs = record(folder, family, result, value, threads=threads, wall_s=wall, commit=_commit())
     print(f"{name} {fam['key']}={value}: done in {wall / 60:.1f} min; boost {obs['boost']:.3g}, "
           f"damage {obs['damage']:.3g}, fragments {obs['fragments']}", flush=True)
     return folder
@@ -159,12 +166,9 @@ def adopt(family: str, value: str, source: Path, out: Path, tier: str, commit: s
     for f in ("result.npz", "scene.json", "meta.json"):
         if (source / f).exists():
             shutil.copy2(source / f, folder / f)
-    obs = family_observables(family, result, value)
-    timing = result.meta.get("timing", {})
-    obs.update(scene=name, value=value, threads=int(result.meta.get("threads", 1)),
-               wall_s=float(timing.get("run_s", math.nan)), commit=commit,
-               steps=int(result.meta.get("steps", 0)), adopted_from=str(source))
-    (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
+    record(folder, family, result, value, threads=int(result.meta.get("threads", 1)),
+           wall_s=float(result.meta.get("timing", {}).get("run_s", math.nan)), commit=commit,
+           adopted_from=str(source))
     print(f"{name} {fam['key']}={value}: adopted from {source}")
     return folder
 
