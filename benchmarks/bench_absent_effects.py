@@ -47,16 +47,26 @@ def _carry(old_start, old_nbr, old_val, new_start, new_nbr):
 
 @njit(cache=True)
 def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, seg, skin,
-                 nl_start, nl_j, wl_start, wl_seg, ref_x, ref_y, acc, status, maxov,
-                 nl_fd, wl_fd):
+                 nl_start, nl_j, wl_start, wl_seg, ref_x, ref_y, wref_x, wref_y, ref_c, acc,
+                 status, maxov, nl_fd, wl_fd):
     """Gravity + clamped linear spring-dashpot (disks and terrain), velocity Verlet,
     with the engine's services: NaN and overlap guards, shared-vertex rule, first
     floor contact, total terrain force, second-order dashpot work (previous dashpot
     force per contact, carried across rebuilds).  No friction, no stress proxy."""
     n = x.shape[0]
+    # the engine's skin checks (dem.kernel.REBUILD_SRC): the pair list against the
+    # displacement less a common drift c (the last step's bounding-box centre), the wall
+    # list against the absolute displacement since its own build
+    cx = ref_c[0]
+    cy = ref_c[1]
     for it in range(n_steps):
         kick = 0.5 * dt if it == 0 else dt
         dmax = 0.0
+        dwmax = 0.0
+        bx0 = np.inf
+        bx1 = -np.inf
+        by0 = np.inf
+        by1 = -np.inf
         for i in range(n):
             vx[i] += kick * fx[i] * inv_m[i]
             vy[i] += kick * fy[i] * inv_m[i]
@@ -64,18 +74,37 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
             y[i] += dt * vy[i]
             if not np.isfinite(x[i] + y[i] + vx[i] + vy[i]):
                 status[0] = 1
-            d = (x[i] - ref_x[i]) ** 2 + (y[i] - ref_y[i]) ** 2
+            ddx = x[i] - ref_x[i]
+            ddy = y[i] - ref_y[i]
+            bx0 = min(bx0, ddx)
+            bx1 = max(bx1, ddx)
+            by0 = min(by0, ddy)
+            by1 = max(by1, ddy)
+            d = (ddx - cx) ** 2 + (ddy - cy) ** 2
             if d > dmax:
                 dmax = d
+            d = (x[i] - wref_x[i]) ** 2 + (y[i] - wref_y[i]) ** 2
+            if d > dwmax:
+                dwmax = d
+        if np.sqrt(dwmax) > 0.5 * skin:
+            w0, k0 = build_wall_list(x, y, r, skin, seg)
+            wl_fd = _carry(wl_start, wl_seg, wl_fd, w0, k0)
+            wl_start, wl_seg = w0, k0
+            wref_x[:] = x
+            wref_y[:] = y
         if np.sqrt(dmax) > 0.5 * skin:
             s0, j0 = build_pair_list(x, y, r, skin)
             nl_fd = _carry(nl_start, nl_j, nl_fd, s0, j0)
             nl_start, nl_j = s0, j0
-            w0, k0 = build_wall_list(x, y, r, skin, seg)
-            wl_fd = _carry(wl_start, wl_seg, wl_fd, w0, k0)
-            wl_start, wl_seg = w0, k0
             ref_x[:] = x
             ref_y[:] = y
+            cx = 0.0
+            cy = 0.0
+        else:
+            cx = 0.5 * (bx0 + bx1)
+            cy = 0.5 * (by0 + by1)
+        ref_c[0] = cx
+        ref_c[1] = cy
         ew = 0.0
         wfx = 0.0
         wfy = 0.0
@@ -201,7 +230,8 @@ def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
     def hand_step(k: int) -> None:
         out = hand_advance(k, hand.dt, st["x"], st["y"], st["vx"], st["vy"], st["fx"],
                            st["fy"], hand.r, hand.m, hand.inv_m, hand.g, kn, zeta, hand.seg,
-                           hand.skin, *lists[:4], st["ref_x"], st["ref_y"], acc, status,
+                           hand.skin, *lists[:4], st["ref_x"], st["ref_y"], st["wref_x"], st["wref_y"],
+                           st["ref_c"], acc, status,
                            scene.run.max_overlap, *lists[4:])
         lists[:] = list(out)
 

@@ -25,6 +25,7 @@ from dem.kernel import (
     ST_PART,
     ST_REBUILDS,
     ST_STEP,
+    ST_WALL_REBUILDS,
     STATUS_NAN,
     STATUS_OK,
     STATUS_OVERLAP,
@@ -36,8 +37,17 @@ from dem.scene import Scene
 
 STATE_ARRAYS = (
     "x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "nl_start", "nl_j", "nl_xi",
-    "ref_x", "ref_y", "ref_t", "wl_start", "wl_seg", "wl_xi", "acc", "status", "bst",
+    "ref_x", "ref_y", "ref_t", "wref_x", "wref_y", "ref_c", "wl_start", "wl_seg", "wl_xi",
+    "acc", "status", "bst",
 )
+
+
+#: state arrays added after the first checkpoint format, rebuilt from what it holds
+_LEGACY_STATE = {
+    "wref_x": lambda z: z["state/ref_x"].copy(),
+    "wref_y": lambda z: z["state/ref_y"].copy(),
+    "ref_c": lambda z: np.zeros(2),
+}
 
 
 class SimulationError(RuntimeError):
@@ -122,7 +132,11 @@ class Engine:
         st["wl_start"], st["wl_seg"] = build_wall_list(st["x"], st["y"], self.r, self.skin,
                                                        self.seg)
         st["wl_xi"] = np.zeros((st["wl_seg"].shape[0], len(self.layout.wall_history)))
+        # positions at the last pair-list build (and the drift estimate of the skin check,
+        # dem.kernel.REBUILD_SRC) and at the last wall-list build
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
+        st["wref_x"], st["wref_y"] = st["x"].copy(), st["y"].copy()
+        st["ref_c"] = np.zeros(2)
         from dem.effects.bonds import BS, BST
 
         bonds = scene.bonds
@@ -164,7 +178,7 @@ class Engine:
             n_steps, self.step, self.t, self.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
             s["fx"], s["fy"], s["tq"], self.r, self.m, self.inv_m, self.inv_I, self.mobile,
             s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"], s["ref_t"],
-            self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
+            s["wref_x"], s["wref_y"], s["ref_c"], self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
             s["status"], self.shake, self.scene.run.max_overlap, self.bnd_i, self.bnd_j,
             self.bprm, s["bst"])
         if self.threads == 1:
@@ -250,7 +264,8 @@ class Engine:
 
     def events(self) -> dict[str, Any]:
         s, idx = self.state, self.layout.acc
-        ev: dict[str, Any] = {"neighbour_rebuilds": int(s["status"][ST_REBUILDS])}
+        ev: dict[str, Any] = {"neighbour_rebuilds": int(s["status"][ST_REBUILDS]),
+                              "wall_rebuilds": int(s["status"][ST_WALL_REBUILDS])}
         k = int(s["status"][ST_FIRST_FLOOR_STEP])
         if k >= 0:
             ev["first_floor_contact"] = {"step": k, "t": float(s["acc"][idx["first_floor_t"]]),
@@ -305,7 +320,14 @@ class Engine:
             if str(z["scene_hash"]) != self.scene.content_hash():
                 raise ValueError(f"checkpoint {path} belongs to a different scene")
             for k in STATE_ARRAYS:
-                self.state[k] = z[f"state/{k}"].copy()
+                if f"state/{k}" in z.files:
+                    self.state[k] = z[f"state/{k}"].copy()
+                elif k in _LEGACY_STATE:
+                    # written before the wall list had its own reference positions: both
+                    # lists were then built together, so the wall reference is the pair one
+                    self.state[k] = _LEGACY_STATE[k](z)
+                else:
+                    raise ValueError(f"checkpoint {path} lacks state array {k!r}")
             self.step = int(z["step"])
             self.t = self.step * self.dt
             self.series = new_series(self.scene.name, self.effect_names)

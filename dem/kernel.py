@@ -56,7 +56,7 @@ TAG_FLOOR = 1
 TAG_OTHER = 2
 
 #: status slots
-ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE = range(6)
+ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE, ST_WALL_REBUILDS = range(7)
 STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
 
 #: the reduction of the per-thread force buffers for disk ``i`` (parallel kernel), chunk
@@ -78,23 +78,41 @@ PAR_REDUCE_PF = ("                    for q in range(pfb.shape[2]):\n"
                  "                        pfb[b, i, q] = 0.0\n")
 
 
-#: the neighbour-list check and rebuild of one step (serial and parallel kernels)
+#: the neighbour-list checks and rebuilds of one step (serial and parallel kernels).
+#: Pair list: a pair's distance changes by at most |(d_i - c) - (d_j - c)| for the disks'
+#: displacements d since the build and *any* common vector c, so the list stays complete
+#: while max_i |d_i - c| <= skin / 2.  c (``ref_c``) is the centre of the previous step's
+#: bounding box of the d_i: a block that moves as a whole does not trigger a rebuild.
+#: Wall list: the terrain does not move with the block, so its check uses each disk's
+#: absolute displacement since the wall build plus the terrain's own.
 REBUILD_SRC = """        tdx, tdy = terrain_offset(t, shake)
-        if np.sqrt(dmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
-            new_start, new_j = build_pair_list(x, y, r, skin)
-            nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
-            nl_start = new_start
-            nl_j = new_j
+        if np.sqrt(dwmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
             new_ws, new_wseg = build_wall_list(x - tdx, y - tdy, r, skin, seg)
             wl_xi = transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)
             wl_start = new_ws
             wl_seg = new_wseg
             for i in range(n):
-                ref_x[i] = x[i]
-                ref_y[i] = y[i]
+                wref_x[i] = x[i]
+                wref_y[i] = y[i]
             ref_t[0] = tdx
             ref_t[1] = tdy
-            status[ST_REBUILDS] += 1"""
+            status[ST_WALL_REBUILDS] += 1
+        if np.sqrt(dmax) > lim:
+            new_start, new_j = build_pair_list(x, y, r, skin)
+            nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
+            nl_start = new_start
+            nl_j = new_j
+            for i in range(n):
+                ref_x[i] = x[i]
+                ref_y[i] = y[i]
+            ref_c[0] = 0.0
+            ref_c[1] = 0.0
+            status[ST_REBUILDS] += 1
+            rebuilt = True
+        else:
+            ref_c[0] = 0.5 * (bx0 + bx1)
+            ref_c[1] = 0.5 * (by0 + by1)
+            rebuilt = False"""
 
 #: accumulators always present
 BASE_ACC = ("first_floor_px", "first_floor_py", "first_floor_t")
@@ -397,10 +415,23 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
         "        status[ST_PART] = i\n"
         "ddx = x[i] - ref_x[i]\n"
         "ddy = y[i] - ref_y[i]\n"
+        "{bx0} = min({bx0}, ddx)\n"
+        "{bx1} = max({bx1}, ddx)\n"
+        "{by0} = min({by0}, ddy)\n"
+        "{by1} = max({by1}, ddy)\n"
+        "ddx -= ref_c[0]\n"
+        "ddy -= ref_c[1]\n"
         "dd = ddx * ddx + ddy * ddy\n"
         "if dd > {dmax}:\n"
         "    {dmax} = dd\n"
+        "ddx = x[i] - wref_x[i]\n"
+        "ddy = y[i] - wref_y[i]\n"
+        "dd = ddx * ddx + ddy * ddy\n"
+        "if dd > {dwmax}:\n"
+        "    {dwmax} = dd\n"
     )
+    serial_names = dict(dmax="dmax", dwmax="dwmax", bx0="bx0", bx1="bx1", by0="by0", by1="by1")
+    chunk_names = dict(dmax="dm_", dwmax="dw_", bx0="b0_", bx1="b1_", by0="b2_", by1="b3_")
     # the reduction of the thread buffers into fx (and pf): right after the force regions
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
@@ -425,7 +456,7 @@ import numpy as np
 from numba import njit, prange
 from dem.neighbours import build_pair_list, build_wall_list, split_cost, transfer_history
 {imports}
-ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE = range(6)
+ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE, ST_WALL_REBUILDS = range(7)
 STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
 {chr(10).join(consts)}
 
@@ -457,7 +488,7 @@ def compute_forces(n, step, t, dt, x, y, vx, vy, w, fx, fy, tq, r, m, pf,
 
 @njit(cache=True)
 def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I, mobile, pf,
-            nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, skin,
+            nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, wref_x, wref_y, ref_c, skin,
             seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,
             bnd_i, bnd_j, bprm, bst):
 {bind}    n = x.shape[0]
@@ -469,8 +500,13 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
         t = t0 + (it + 1) * dt
         kick = half if it == 0 else dt
 {_indent(terrain_motion, 8)}        dmax = 0.0
+        dwmax = 0.0
+        bx0 = np.inf
+        bx1 = -np.inf
+        by0 = np.inf
+        by1 = -np.inf
         for i in range(n):
-{_indent(kick_drift.format(dmax="dmax"), 12)}        # terrain displacement since the last build counts toward the skin
+{_indent(kick_drift.format(**serial_names), 12)}        # terrain displacement since the last build counts toward the skin
 {rebuild}
 {_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
@@ -483,7 +519,8 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
 
 @njit(cache=True, parallel=True)
 def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I,
-                     mobile, pf, nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, skin,
+                     mobile, pf, nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, wref_x, wref_y,
+                     ref_c, skin,
                      seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,
                      bnd_i, bnd_j, bprm, bst, nch, fxb, fyb, tqb, pfb, lacc):
     """``advance`` split into ``nch`` thread chunks (prange): disks and their pairs by
@@ -494,21 +531,41 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
     nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
-    dmc = np.zeros(nch)
+    dmc = np.zeros((nch, 6))
     pb = split_cost(nl_start, nl_j, x, y, r, nch)
     for it in range(n_steps):
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
         kick = half if it == 0 else dt
 {_indent(terrain_motion, 8)}        for c in prange(nch):
-            dm = 0.0
+            dm_ = 0.0
+            dw_ = 0.0
+            b0_ = np.inf
+            b1_ = -np.inf
+            b2_ = np.inf
+            b3_ = -np.inf
             for i in range(c * n // nch, (c + 1) * n // nch):
-{reduce_first}{_indent(kick_drift.format(dmax="dm"), 16)}            dmc[c] = dm
+{reduce_first}{_indent(kick_drift.format(**chunk_names), 16)}            dmc[c, 0] = dm_
+            dmc[c, 1] = dw_
+            dmc[c, 2] = b0_
+            dmc[c, 3] = b1_
+            dmc[c, 4] = b2_
+            dmc[c, 5] = b3_
         dmax = 0.0
+        dwmax = 0.0
+        bx0 = np.inf
+        bx1 = -np.inf
+        by0 = np.inf
+        by1 = -np.inf
         for c in range(nch):
-            if dmc[c] > dmax:
-                dmax = dmc[c]
+            dmax = max(dmax, dmc[c, 0])
+            dwmax = max(dwmax, dmc[c, 1])
+            bx0 = min(bx0, dmc[c, 2])
+            bx1 = max(bx1, dmc[c, 3])
+            by0 = min(by0, dmc[c, 4])
+            by1 = max(by1, dmc[c, 5])
 {rebuild}
+        if rebuilt:
             pb = split_cost(nl_start, nl_j, x, y, r, nch)
 {_indent(step_begin, 8)}        lacc[:, :] = 0.0
         # one parallel region: each chunk resets and computes the per-disk forces of its
@@ -579,6 +636,25 @@ def _elastic_walls(effects: list[Any], scene: Any) -> str:
 
 
 _LOADED: dict[str, Any] = {}
+_IMPORT = re.compile(r"^from (dem[.\w]*) import ", re.M)
+
+
+def _dependency_stamp(src: str) -> str:
+    """A trailing comment with the hashes of the rockboost modules the kernel imports.
+
+    Numba's cache checks only the kernel file itself, not the ``@njit`` functions it
+    calls from other modules (``dem.neighbours`` ...): with their source in the kernel's
+    text (and so in its file name), a change there compiles a new kernel instead of
+    loading one linked against the old functions.
+    """
+    parts = []
+    for mod in sorted(set(_IMPORT.findall(src))):
+        spec = importlib.util.find_spec(mod)
+        origin = spec.origin if spec is not None else None
+        text = Path(origin).read_bytes() if origin else b""
+        parts.append(f"# {mod} {hashlib.sha256(text).hexdigest()[:16]}\n")
+    return "\n# source of the imported modules (see dem.kernel._dependency_stamp):\n" + "".join(parts)
+
 
 
 def build_kernel(effects: list[Any], scene: Any) -> tuple[Any, KernelLayout, str]:
@@ -597,6 +673,7 @@ def build_kernel(effects: list[Any], scene: Any) -> tuple[Any, KernelLayout, str
     (True, False)
     """
     src, lay = generate_source(effects, scene)
+    src += _dependency_stamp(src)
     digest = hashlib.sha256(src.encode()).hexdigest()[:16]
     modname = f"rockboost_kernel_{digest}"
     path = _cache_dir() / f"{modname}.py"

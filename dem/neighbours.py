@@ -2,9 +2,13 @@
 
 Pair lists are *half* lists: entry ``k`` in ``nl_start[i] <= k < nl_start[i + 1]``
 holds a neighbour ``j > i`` whose surface lies within ``skin`` of disk ``i``'s
-(``|x_i - x_j| < r_i + r_j + skin``).  The engine rebuilds the lists when any disk
-has moved more than ``skin / 2`` since the last build (plus the terrain's own
-displacement), so no contact can be missed between rebuilds.
+(``|x_i - x_j| < r_i + r_j + skin``), rows in ascending ``j``.  The engine rebuilds
+the pair list when some disk's displacement since the last build, less a common drift
+(the centre of the displacements' bounding box), exceeds ``skin / 2``, and the wall
+list when some disk's absolute displacement plus the terrain's own does, so no contact
+can be missed between rebuilds (:data:`dem.kernel.REBUILD_SRC`).  Because rows are
+sorted and entries out of contact carry no history, *when* the lists are rebuilt does
+not change a serial run by a single bit.
 
 Cells are hashed (``(cx, cy)`` → slot of a table of size ~2N) so that a disk thrown
 far away does not blow up a dense grid; hash collisions only add candidates, which
@@ -26,11 +30,12 @@ _P2 = 19349663
 
 @njit(cache=True)
 def _hash(cx, cy, size):
+    # size is a power of two: mix the bits, then mask (no integer division)
     h = (cx * _P1) ^ (cy * _P2)
-    h = h % size
-    if h < 0:
-        h += size
-    return h
+    h ^= h >> 17
+    h *= 0x2C1B3C6D
+    h ^= h >> 15
+    return h & (size - 1)
 
 
 @njit(cache=True)
@@ -50,7 +55,8 @@ def build_pair_list(x, y, r, skin):
     -------
     start : ndarray of int64, shape (n + 1,)
     nbr : ndarray of int64
-        Neighbours ``j > i`` of disk ``i`` are ``nbr[start[i]:start[i + 1]]``.
+        Neighbours ``j > i`` of disk ``i`` are ``nbr[start[i]:start[i + 1]]``, in
+        ascending order.
 
     Examples
     --------
@@ -74,7 +80,9 @@ def build_pair_list(x, y, r, skin):
         if y[i] < ymin:
             ymin = y[i]
     cell = 2.0 * rmax + skin
-    size = 2 * n + 1
+    size = 1
+    while size < 2 * n:
+        size *= 2
     cx = np.empty(n, dtype=np.int64)
     cy = np.empty(n, dtype=np.int64)
     slot = np.empty(n, dtype=np.int64)
@@ -86,50 +94,77 @@ def build_pair_list(x, y, r, skin):
         counts[slot[i] + 1] += 1
     for h in range(size):
         counts[h + 1] += counts[h]
-    order = np.empty(n, dtype=np.int64)
+    # the disks sorted by slot (counting sort, stable: ascending index within a slot), with
+    # copies of what the distance test reads, so that a slot's candidates are contiguous
     fill = counts[:-1].copy()
+    sid = np.empty(n, dtype=np.int64)
+    sx = np.empty(n)
+    sy = np.empty(n)
+    sr = np.empty(n)
+    scx = np.empty(n, dtype=np.int64)
+    scy = np.empty(n, dtype=np.int64)
     for i in range(n):
-        order[fill[slot[i]]] = i
+        q = fill[slot[i]]
         fill[slot[i]] += 1
-    # two passes: count, then fill (exact CSR, deterministic order)
+        sid[q] = i
+        sx[q] = x[i]
+        sy[q] = y[i]
+        sr[q] = r[i]
+        scx[q] = cx[i]
+        scy[q] = cy[i]
+    # one pass into a growing buffer; each disk's neighbours sorted by index, so that the
+    # list (and the order in which a disk's contact forces are summed) does not depend on
+    # the cell layout at the time of the build
+    cap = 4 * n + 16
+    nbr = np.empty(cap, dtype=np.int64)
+    p = 0
     hs = np.empty(9, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            for i in range(n):
-                start[i + 1] += start[i]
-            nbr = np.empty(start[n], dtype=np.int64)
-            pos = start[:-1].copy()
-        for i in range(n):
-            xi = x[i]
-            yi = y[i]
-            ri = r[i]
-            for a in range(9):
-                hs[a] = _hash(cx[i] + a // 3 - 1, cy[i] + a % 3 - 1, size)
-            for a in range(9):
-                h = hs[a]
-                # a slot reached from two offsets (hash collision) is visited once
-                dup = False
-                for b in range(a):
-                    if hs[b] == h:
-                        dup = True
-                if not dup:
-                    for q in range(counts[h], counts[h + 1]):
-                        j = order[q]
-                        if j <= i:
-                            continue
-                        # only the true neighbouring cells (the slot may hold others)
-                        if abs(cx[j] - cx[i]) > 1 or abs(cy[j] - cy[i]) > 1:
-                            continue
-                        dx = xi - x[j]
-                        dy = yi - y[j]
-                        cut = ri + r[j] + skin
-                        if dx * dx + dy * dy < cut * cut:
-                            if sweep == 0:
-                                start[i + 1] += 1
-                            else:
-                                nbr[pos[i]] = j
-                                pos[i] += 1
-    return start, nbr
+    for i in range(n):
+        xi = x[i]
+        yi = y[i]
+        ri = r[i]
+        cxi = cx[i]
+        cyi = cy[i]
+        for a in range(9):
+            hs[a] = _hash(cxi + a // 3 - 1, cyi + a % 3 - 1, size)
+        for a in range(9):
+            h = hs[a]
+            # a slot reached from two offsets (hash collision) is visited once
+            dup = False
+            for b in range(a):
+                if hs[b] == h:
+                    dup = True
+            if dup:
+                continue
+            # a slot holds its disks in ascending index: walk it down to the first j <= i
+            for q in range(counts[h + 1] - 1, counts[h] - 1, -1):
+                j = sid[q]
+                if j <= i:
+                    break
+                # only the true neighbouring cells (the slot may hold others)
+                if abs(scx[q] - cxi) > 1 or abs(scy[q] - cyi) > 1:
+                    continue
+                dx = xi - sx[q]
+                dy = yi - sy[q]
+                cut = ri + sr[q] + skin
+                if dx * dx + dy * dy < cut * cut:
+                    if p == cap:
+                        cap *= 2
+                        grown = np.empty(cap, dtype=np.int64)
+                        grown[:p] = nbr[:p]
+                        nbr = grown
+                    nbr[p] = j
+                    p += 1
+        s0 = start[i]
+        for a in range(s0 + 1, p):
+            v = nbr[a]
+            b = a - 1
+            while b >= s0 and nbr[b] > v:
+                nbr[b + 1] = nbr[b]
+                b -= 1
+            nbr[b + 1] = v
+        start[i + 1] = p
+    return start, nbr[:p].copy()
 
 
 @njit(cache=True)

@@ -170,3 +170,44 @@ def test_fast_disk_violating_the_skin_still_collides(skin_per_step):
     steps_before = int(0.1 / speed / fast.dt)
     assert res.meta["neighbour_rebuilds"] >= steps_before
     assert ref.meta["neighbour_rebuilds"] < steps_before / 4  # default skin: ~1 in 19 steps
+
+
+# ----------------------------------------------------------------- rebuild schedule
+def test_sorted_rows():
+    rng = np.random.default_rng(3)
+    x, y = rng.random(400), rng.random(400)
+    s, j = build_pair_list(x, y, np.full(400, 0.02), 0.01)
+    for i in range(400):
+        row = j[s[i]:s[i + 1]]
+        assert np.all(np.diff(row) > 0), f"row {i} not ascending"
+
+
+@pytest.mark.parametrize("name, kw", [
+    ("bench_kink", {"n_particles": 300, "n_steps": 30000}),  # friction, terrain
+    ("s2_zhao2017", {"duration": 0.004}),                    # bonds, local damping
+])
+def test_results_do_not_depend_on_the_skin(name, kw):
+    """Rows are sorted by neighbour index and entries out of contact carry no history,
+    so a serial run is the same bit for bit whatever the skin, i.e. whenever the lists
+    are rebuilt; here the two skins differ 8-fold (rebuild counts ~8x apart), which also
+    checks that the drift-corrected pair check and the wall check never miss a contact."""
+    base = dem.load_scene(name, **kw)
+    runs = [dem.run(dem.load_scene(name, **kw, run__skin=base.skin * f), progress=False)
+            for f in (0.25, 2.0)]
+    a, b = runs
+    assert a.meta["neighbour_rebuilds"] > 4 * b.meta["neighbour_rebuilds"] > 0
+    assert a.meta["wall_rebuilds"] > 4 * b.meta["wall_rebuilds"] > 0
+    for k in ("px", "py", "kinetic", "elastic", "dissipated"):
+        assert np.array_equal(a.series[k], b.series[k]), k
+    for sa, sb in zip(a.snapshots, b.snapshots, strict=True):
+        assert np.array_equal(sa["x"], sb["x"]) and np.array_equal(sa["y"], sb["y"])
+
+
+def test_pair_check_ignores_a_common_drift():
+    """A block translating as a whole does not rebuild its pair list (only the wall list
+    follows it), and its contacts are unaffected."""
+    scene = dem.load_scene("free_fall")
+    res = dem.run(scene, progress=False)
+    # free fall: every disk moves the same way, so the drift-corrected displacement is 0
+    assert res.meta["neighbour_rebuilds"] == 0
+    assert res.meta["wall_rebuilds"] > 0

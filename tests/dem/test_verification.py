@@ -342,6 +342,23 @@ def test_restart_bit_identical(tmp_path):
     assert res.meta["neighbour_rebuilds"] == ref.meta["neighbour_rebuilds"]
 
 
+def test_restart_from_a_checkpoint_without_wall_references(tmp_path):
+    """Checkpoints written before the wall list had its own reference positions (no
+    ``wref_x``, ``wref_y``, ``ref_c``) still resume, and to the same result: the two
+    lists were then built together, and the result does not depend on rebuild times."""
+    scene = dem.load_scene("settle_packing", duration=0.5)
+    ref = dem.run(scene, progress=False)
+    out = tmp_path / "run"
+    dem.run(scene, out=out, progress=False, checkpoint_every=5, stop_after=23)
+    with np.load(out / "checkpoint.npz") as z:
+        arrays = {k: z[k] for k in z.files if k.split("/")[-1] not in ("wref_x", "wref_y", "ref_c")}
+    assert len(arrays) == len(np.load(out / "checkpoint.npz").files) - 3
+    np.savez(out / "checkpoint.npz", **arrays)
+    res = dem.run(scene, out=out, progress=False, resume=True)
+    for k, v in ref.series.items():
+        assert np.array_equal(res.series[k], v), f"series {k!r} differs after resume"
+
+
 # ----------------------------------------------------------------- absent observables
 def test_observable_of_absent_effect_is_refused():
     res = dem.run(dem.load_scene("free_fall"), progress=False)

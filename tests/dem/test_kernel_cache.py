@@ -1,0 +1,37 @@
+"""The generated-kernel cache: a kernel is reused only while the rockboost modules it
+imports are unchanged (Numba's own cache does not look at them)."""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+from pathlib import Path
+
+import dem
+from dem.kernel import _dependency_stamp, build_kernel
+
+
+def test_stamp_names_each_imported_module_with_its_source_hash():
+    src = ("from dem.neighbours import build_pair_list\n"
+           "from dem.effects.base_shaking import shake_state\nimport numpy as np\n")
+    stamp = _dependency_stamp(src)
+    for mod in ("dem.neighbours", "dem.effects.base_shaking"):
+        origin = importlib.util.find_spec(mod).origin
+        digest = hashlib.sha256(Path(origin).read_bytes()).hexdigest()[:16]
+        assert f"# {mod} {digest}" in stamp
+    assert "numpy" not in stamp
+
+
+def test_kernel_file_carries_the_stamp_and_changes_with_it(tmp_path, monkeypatch):
+    monkeypatch.setenv("ROCKBOOST_KERNEL_CACHE", str(tmp_path))
+    scene = dem.load_scene("free_fall")
+    _, _, path = build_kernel(scene.effect_list(), scene)
+    text = Path(path).read_text()
+    assert "# dem.neighbours " in text
+    # another version of dem.neighbours gives another file name (a fresh compile)
+    import dem.kernel as k
+
+    monkeypatch.setattr(k, "_dependency_stamp", lambda src: "\n# dem.neighbours changed\n")
+    monkeypatch.setattr(k, "_LOADED", {})
+    _, _, path2 = build_kernel(scene.effect_list(), scene)
+    assert path2 != path
