@@ -137,16 +137,17 @@ class Engine:
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
         st["wref_x"], st["wref_y"] = st["x"].copy(), st["y"].copy()
         st["ref_c"] = np.zeros(2)
-        from dem.effects.bonds import BS, BST
+        from dem.effects.bonds import BS, BST, KERNEL_BPRM, kernel_table
 
         bonds = scene.bonds
         if bonds is not None:
-            self.bnd_i, self.bnd_j, self.bprm = bonds.i, bonds.j, bonds.prm
+            self.bnd_i, self.bnd_j = bonds.i, bonds.j
+            self.bprm = kernel_table(bonds.prm)
             st["bst"] = np.zeros((bonds.n, len(BST)))
             st["bst"][:, BS["broken"]] = bonds.broken0
         else:
             self.bnd_i = self.bnd_j = np.zeros(0, dtype=np.int64)
-            self.bprm = np.zeros((0, 9))
+            self.bprm = np.zeros((0, len(KERNEL_BPRM)))
             st["bst"] = np.zeros((0, len(BST)))
         self.n_bonds = int(self.bnd_i.shape[0])
         self.state = st

@@ -215,7 +215,7 @@ class Joint:
     width : float
         Band width (m, ≥ 0).
     strength : float or None
-        Tensile strength (Pa, ≥ 0) given to the bonds it cuts; None = debonded.
+        Tensile strength (Pa, > 0) given to the bonds it cuts; None = debonded.
     cohesion : float or None
         Cohesion (Pa) of those bonds; None = the same as ``strength``.
     length : float or None
@@ -257,15 +257,19 @@ class Joint:
                              "downslope) or 'W' (toward the rear)")
         object.__setattr__(self, "dip_dir", d)
         object.__setattr__(self, "width", _finite("width", self.width, lo=0.0))
-        if self.strength is not None:
-            object.__setattr__(self, "strength",
-                               _finite("strength", self.strength, lo=0.0, unit="Pa"))
-        if self.cohesion is not None:
-            object.__setattr__(self, "cohesion",
-                               _finite("cohesion", self.cohesion, lo=0.0, unit="Pa"))
-            if self.strength is None:
-                raise ValueError(f"cohesion = {self.cohesion!r} with strength = None: a "
-                                 "debonded joint has no cohesion; give a strength too")
+        # a zero strength is a debonded joint: say so (the breakage test divides by it)
+        for key in ("strength", "cohesion"):
+            val = getattr(self, key)
+            if val is not None:
+                try:
+                    object.__setattr__(self, key, _finite(key, val, lo=0.0, lo_open=True,
+                                                          unit="Pa"))
+                except ValueError as err:
+                    raise ValueError(f"{err}; a joint that debonds its bonds has "
+                                     "strength = None") from None
+        if self.cohesion is not None and self.strength is None:
+            raise ValueError(f"cohesion = {self.cohesion!r} with strength = None: a "
+                             "debonded joint has no cohesion; give a strength too")
         if self.length is not None:
             object.__setattr__(self, "length",
                                _finite("length", self.length, lo=0.0, lo_open=True))

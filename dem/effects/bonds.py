@@ -37,12 +37,42 @@ import numpy as np
 
 from dem.effects.base import Effect, Param, SceneError
 
-#: columns of the static per-bond table ``bprm``
+#: columns of the static per-bond table (``BondSet.prm``)
 BPRM = ("kn", "ks", "km", "area", "inertia", "rbar", "sigma_t", "cohesion", "tan_phi")
-BP = {k: i for i, k in enumerate(BPRM)}
+#: the kernel's table ``bprm``: :data:`BPRM` and the reciprocals the breakage test
+#: multiplies by (a division costs several multiplications), from :func:`kernel_table`
+KERNEL_BPRM = BPRM + ("inv_ft_max", "inv_fs_max", "inv_m_max", "inv_area", "rbar_over_i")
+BP = {k: i for i, k in enumerate(KERNEL_BPRM)}
 #: columns of the dynamic per-bond state ``bst``
 BST = ("fn", "fs", "m", "broken")
 BS = {k: i for i, k in enumerate(BST)}
+
+
+def kernel_table(prm: np.ndarray) -> np.ndarray:
+    """The kernel's per-bond table: ``prm`` (columns :data:`BPRM`) and the reciprocals
+    1/(σ_t A), 1/(c A), R̄/(σ_t I), 1/A and R̄/I (columns :data:`KERNEL_BPRM`; SI).
+
+    Computed when an engine is made, after joints have set their strengths.
+
+    Examples
+    --------
+    >>> p = np.zeros((1, len(BPRM)))
+    >>> p[0, [BP["area"], BP["inertia"], BP["rbar"], BP["sigma_t"], BP["cohesion"]]] = [
+    ...     2.0, 4.0, 1.0, 0.5, 0.25]
+    >>> kernel_table(p)[0, len(BPRM):].tolist()
+    [1.0, 2.0, 0.5, 0.5, 0.25]
+    """
+    prm = np.asarray(prm, dtype=np.float64)
+    out = np.zeros((prm.shape[0], len(KERNEL_BPRM)))
+    out[:, :len(BPRM)] = prm
+    area, inertia, rbar = prm[:, BP["area"]], prm[:, BP["inertia"]], prm[:, BP["rbar"]]
+    sig, coh = prm[:, BP["sigma_t"]], prm[:, BP["cohesion"]]
+    out[:, BP["inv_ft_max"]] = 1.0 / (sig * area)
+    out[:, BP["inv_fs_max"]] = 1.0 / (coh * area)
+    out[:, BP["inv_m_max"]] = rbar / (sig * inertia)
+    out[:, BP["inv_area"]] = 1.0 / area
+    out[:, BP["rbar_over_i"]] = rbar / inertia
+    return out
 
 
 @dataclass
@@ -172,17 +202,16 @@ class Bonds(Effect):
         if summed:
             crit = (
                 "ftn = -fnb if fnb < 0.0 else 0.0\n"
-                "brk = (ftn / (bprm[b, BP_sigma_t] * bprm[b, BP_area])\n"
-                "       + abs(fsb) / (bprm[b, BP_cohesion] * bprm[b, BP_area])\n"
-                "       + abs(mb) * bprm[b, BP_rbar] / (bprm[b, BP_sigma_t] * bprm[b, BP_inertia])) >= 1.0\n"
+                "brk = (ftn * bprm[b, BP_inv_ft_max] + abs(fsb) * bprm[b, BP_inv_fs_max]\n"
+                "       + abs(mb) * bprm[b, BP_inv_m_max]) >= 1.0\n"
             )
         else:
             crit = (
-                "sig = -fnb / bprm[b, BP_area] + abs(mb) * bprm[b, BP_rbar] / bprm[b, BP_inertia]\n"
-                "tau = abs(fsb) / bprm[b, BP_area]\n"
+                "sig = -fnb * bprm[b, BP_inv_area] + abs(mb) * bprm[b, BP_rbar_over_i]\n"
+                "tau = abs(fsb) * bprm[b, BP_inv_area]\n"
                 "tau_max = bprm[b, BP_cohesion]\n"
                 "if fnb > 0.0:\n"
-                "    tau_max += fnb / bprm[b, BP_area] * bprm[b, BP_tan_phi]\n"
+                "    tau_max += fnb * bprm[b, BP_inv_area] * bprm[b, BP_tan_phi]\n"
                 "brk = sig >= bprm[b, BP_sigma_t] or tau >= tau_max\n"
             )
         loop = (

@@ -102,6 +102,10 @@ def test_joint_validation():
         Joint((0.0, 0.0), 10.0, width=-1e-3)
     with pytest.raises(ValueError, match="strength"):
         Joint((0.0, 0.0), 10.0, strength=-1.0)
+    with pytest.raises(ValueError, match=r"strength = 0.0: must be > 0 \(Pa\); .* strength = None"):
+        Joint((0.0, 0.0), 10.0, strength=0.0)
+    with pytest.raises(ValueError, match="cohesion = 0"):
+        Joint((0.0, 0.0), 10.0, strength=1e6, cohesion=0)
     with pytest.raises(ValueError, match="length"):
         Joint((0.0, 0.0), 10.0, length=0.0)
     with pytest.raises(ValueError, match="cohesion"):
