@@ -59,23 +59,23 @@ TAG_OTHER = 2
 ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE, ST_WALL_REBUILDS = range(7)
 STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
 
-#: the reduction of the per-thread force buffers for disk ``i`` (parallel kernel), chunk
-#: ``b`` by chunk in a fixed order; ``{cond}`` skips the chunks that cannot have written
-#: to disk ``i`` (pair reactions only spill beyond a chunk's own disks)
-PAR_REDUCE_INNER = (
-    "                for b in range(nch):\n"
-    "{cond}"
-    "                    fx[i] += fxb[b, i]\n"
-    "                    fy[i] += fyb[b, i]\n"
-    "                    fxb[b, i] = 0.0\n"
-    "                    fyb[b, i] = 0.0\n"
+#: the reduction of the per-thread force buffers into the disks ``LO <= i < HI``, chunk
+#: ``b`` by chunk in a fixed order; chunk ``b`` wrote only to ``wr[b, 0] <= i < wr[b, 1]``
+#: (pair reactions spill just beyond its own disks; its bonds' disks), so only that
+#: range is read and emptied again
+PAR_REDUCE = (
+    "for b in range(nch):\n"
+    "    for i in range(max(wr[b, 0], {lo}), min(wr[b, 1], {hi})):\n"
+    "        fx[i] += fxb[b, i]\n"
+    "        fy[i] += fyb[b, i]\n"
+    "        fxb[b, i] = 0.0\n"
+    "        fyb[b, i] = 0.0\n"
     "{tq}{pf}"
 )
-PAR_REDUCE_COND = "                    if i < pb[b + 1]:\n                        continue\n"
-PAR_REDUCE_TQ = "                    tq[i] += tqb[b, i]\n                    tqb[b, i] = 0.0\n"
-PAR_REDUCE_PF = ("                    for q in range(pfb.shape[2]):\n"
-                 "                        pf[i, q] += pfb[b, i, q]\n"
-                 "                        pfb[b, i, q] = 0.0\n")
+PAR_REDUCE_TQ = "        tq[i] += tqb[b, i]\n        tqb[b, i] = 0.0\n"
+PAR_REDUCE_PF = ("        for q in range(pfb.shape[2]):\n"
+                 "            pf[i, q] += pfb[b, i, q]\n"
+                 "            pfb[b, i, q] = 0.0\n")
 
 
 #: the neighbour-list checks and rebuilds of one step (serial and parallel kernels).
@@ -229,19 +229,55 @@ def _chunked_pairs(pair_src: str, per_i: str) -> str:
     serial kernel does.  A pair's reaction on ``j`` goes straight to ``fx[j]`` (and ``fy``,
     ``tq``, ``pf``) when ``j`` is owned by the same chunk — no other thread touches it —
     and to the chunk's private buffer row otherwise (``j`` beyond the chunk's last disk);
-    the buffers are added in a fixed order afterwards (:data:`PAR_REDUCE_INNER`).
+    the buffers are added in a fixed order afterwards (:data:`PAR_REDUCE`).  ``sp_hi_``
+    is the highest disk a reaction spilled to (0: none; a spill goes beyond disk 0).
     """
     src = pair_src.replace(
         "for i in range(n):\n",
-        "hi_ = np.uint64(pb[c + 1])\nfor i in range(pb[c + 1] - 1, pb[c] - 1, -1):\n"
+        "hi_ = np.uint64(pb[c + 1])\nsp_hi_ = np.uint64(0)\n"
+        "for i in range(pb[c + 1] - 1, pb[c] - 1, -1):\n"
         + _indent(per_i, 4), 1)
 
-    def split(mt: re.Match[str]) -> str:
-        ind, arr, col, op, rhs = mt.group(1), mt.group(2), mt.group(3) or "", mt.group(4), mt.group(5)
-        return (f"{ind}if j < hi_:\n{ind}    {arr}[j{col}] {op} {rhs}\n"
-                f"{ind}else:\n{ind}    {arr}b[c, j{col}] {op} {rhs}")
+    # consecutive reactions on j (fx, fy, tq, ...) share one branch
+    out: list[str] = []
+    lines = src.split("\n")
+    k = 0
+    while k < len(lines):
+        mt = _J_WRITE.match(lines[k])
+        if not mt:
+            out.append(lines[k])
+            k += 1
+            continue
+        ind = mt.group(1)
+        run = []
+        while k < len(lines) and (m2 := _J_WRITE.match(lines[k])) and m2.group(1) == ind:
+            run.append(m2)
+            k += 1
+        out.append(f"{ind}if j < hi_:")
+        out += [f"{ind}    {m.group(2)}[j{m.group(3) or ''}] {m.group(4)} {m.group(5)}" for m in run]
+        out.append(f"{ind}else:")
+        out += [f"{ind}    {m.group(2)}b[c, j{m.group(3) or ''}] {m.group(4)} {m.group(5)}"
+                for m in run]
+        out.append(f"{ind}    if j > sp_hi_:")
+        out.append(f"{ind}        sp_hi_ = j")
+    return "\n".join(out)
 
-    return _J_WRITE.sub(split, src)
+
+_DISK_LOOP = re.compile(r"^( *)for i in range\((.*)\):\n", re.M)
+
+
+def _unsigned_disk_loops(src: str) -> str:
+    """Loops over disks with an unsigned index ``i`` (``i_`` the signed loop counter).
+
+    A chunk's bounds (``pb[c]``, ``c * n // nch``) are not known to be non-negative, so
+    with a signed ``i`` Numba keeps the negative-index wraparound on every ``x[i]``,
+    ``vx[i]``, ``m[i]`` ... (several per contact); unsigned, they are plain loads.
+    Measured on bench_kink, N = 1e4, one thread running both chunks: the chunked step
+    went from 1.36x to 1.09x the serial one.
+    """
+    src = _DISK_LOOP.sub(lambda mt: f"{mt.group(1)}for i_ in range({mt.group(2)}):\n"
+                                    f"{mt.group(1)}    i = np.uint64(i_)\n", src)
+    return src.replace("[i + 1]", "[i_ + 1]").replace("if i < pb[", "if i_ < pb[")
 
 
 def _pair_loop(effects: list[Any], scene: Any, lay: KernelLayout) -> str:
@@ -436,20 +472,31 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
     # bonds write both ends to the buffers: every chunk's row may then hold disk i
-    reduce_inner = PAR_REDUCE_INNER.format(
-        cond="" if bond_raw or not pair_raw else PAR_REDUCE_COND,
-        tq=PAR_REDUCE_TQ if rotates else "", pf=PAR_REDUCE_PF if lay.pf else "")
+    red_kw = dict(tq=PAR_REDUCE_TQ if rotates else "", pf=PAR_REDUCE_PF if lay.pf else "")
+    chunk_lo, chunk_hi = "c * n // nch", "(c + 1) * n // nch"
+    reduce_chunk = PAR_REDUCE.format(lo=chunk_lo, hi=chunk_hi, **red_kw)
+    # the range of disks chunk c wrote to its buffers in this force evaluation
+    written = ("lo_w = pb[c + 1]\nhi_w = pb[c + 1] if sp_hi_ == 0 else int(sp_hi_) + 1\n"
+               if pair_raw else "lo_w = n\nhi_w = 0\n")
+    if bond_raw:
+        written += "lo_w = min(lo_w, brng[c, 0])\nhi_w = max(hi_w, brng[c, 1])\n"
+    written += "wr[c, 0] = lo_w\nwr[c, 1] = hi_w\n"
     if post.strip():
-        reduce_here = ("        for c in prange(nch):\n"
-                       "            for i in range(c * n // nch, (c + 1) * n // nch):\n"
-                       + reduce_inner)
+        reduce_here = ("        for c in prange(nch):\n" + _indent(reduce_chunk, 12))
         reduce_first = reduce_last = ""
     else:
         reduce_here = ""
-        reduce_first = reduce_inner
-        reduce_last = ("    for c in prange(nch):\n"
-                       "        for i in range(c * n // nch, (c + 1) * n // nch):\n"
-                       + _indent(reduce_inner, 12))
+        reduce_first = _indent(reduce_chunk, 12)
+        reduce_last = "    for c in prange(nch):\n" + _indent(reduce_chunk, 8)
+    # the disks each bond chunk touches (bonds never change)
+    bond_range = (
+        "    brng = np.zeros((nch, 2), dtype=np.int64)\n"
+        "    for c in range(nch):\n"
+        "        brng[c, 0] = n\n"
+        "        for b in range(c * nb // nch, (c + 1) * nb // nch):\n"
+        "            brng[c, 0] = min(brng[c, 0], bnd_i[b], bnd_j[b])\n"
+        "            brng[c, 1] = max(brng[c, 1], bnd_i[b] + 1, bnd_j[b] + 1)\n"
+    ) if bond_raw else ""
 
     src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names)) or "(none)"}. Do not edit."""
 import numpy as np
@@ -533,7 +580,9 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
     lim = 0.5 * skin
     dmc = np.zeros((nch, 6))
     pb = split_cost(nl_start, nl_j, x, y, r, nch)
-    for it in range(n_steps):
+    # wr[c]: the disks chunk c has written to its buffers (none yet: they are empty)
+    wr = np.zeros((nch, 2), dtype=np.int64)
+{bond_range}    for it in range(n_steps):
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
         kick = half if it == 0 else dt
@@ -544,8 +593,8 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
             b1_ = -np.inf
             b2_ = np.inf
             b3_ = -np.inf
-            for i in range(c * n // nch, (c + 1) * n // nch):
-{reduce_first}{_indent(kick_drift.format(**chunk_names), 16)}            dmc[c, 0] = dm_
+{reduce_first}            for i in range(c * n // nch, (c + 1) * n // nch):
+{_indent(kick_drift.format(**chunk_names), 16)}            dmc[c, 0] = dm_
             dmc[c, 1] = dw_
             dmc[c, 2] = b0_
             dmc[c, 3] = b1_
@@ -573,7 +622,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
         # on another chunk's disks and all bond forces go to its private buffer row, which
         # the reduction below empties again)
         for c in prange(nch):
-{_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{reduce_here}        for b in range(nch):
+{_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{_indent(written, 12)}{reduce_here}        for b in range(nch):
             for q in range(acc.shape[0]):
                 acc[q] += lacc[b, q]
 {_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
@@ -594,6 +643,9 @@ def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_
     tux, tuy = terrain_offset(t, shake)
 {_indent(_elastic_pairs(effects, scene), 4)}{_indent(_elastic_walls(effects, scene), 4)}{_slot(effects, scene, "elastic_bonds", 4)}    return e
 '''
+    a = src.index("def advance_parallel(")
+    b = src.index("@njit(cache=True)\ndef elastic_energy")
+    src = src[:a] + _unsigned_disk_loops(src[a:b]) + src[b:]
     return src, lay
 
 
