@@ -209,36 +209,17 @@ def _localise(src: str, chunked: bool = False) -> str:
 
 
 def _chunked_bonds(bond_src: str) -> str:
-    """The bond loop rewritten for thread chunk ``c`` (bonds split by index)."""
-    src = bond_src.replace("for b in range(nb):", "for b in range(c * nb // nch, (c + 1) * nb // nch):", 1)
-    for arr in ("fx", "fy", "tq"):
-        for q in ("i", "j"):
-            src = src.replace(f"{arr}[{q}] ", f"{arr}b[c, {q}] ")
-    return src
+    """The bond loop of thread chunk ``c``: the bonds ``bs[c] <= b < bs[c + 1]`` whose
+    first disk ``i`` the chunk owns (bonds are sorted by ``i``), owner computes as for
+    pairs (:func:`_chunked_pairs`): ``i`` is written directly, ``j`` when owned."""
+    src = bond_src.replace("for b in range(nb):", "for b in range(bs[c], bs[c + 1]):", 1)
+    return _split_j_writes(src)
 
 
-_J_WRITE = re.compile(r"^( *)(fx|fy|tq|pf)\[j(, \w+)?\] ([-+]=) (.*)$", re.M)
-
-
-def _chunked_pairs(pair_src: str, per_i: str) -> str:
-    """The fused per-disk and pair loop of thread chunk ``c`` (owner computes).
-
-    Chunk ``c`` owns the disks ``pb[c] <= i < pb[c + 1]`` (equal shares of the estimated
-    cost, :func:`dem.neighbours.split_cost`): walking them in descending order it resets
-    and computes their per-disk forces and then their pairs ``(i, j > i)``, exactly as the
-    serial kernel does.  A pair's reaction on ``j`` goes straight to ``fx[j]`` (and ``fy``,
-    ``tq``, ``pf``) when ``j`` is owned by the same chunk — no other thread touches it —
-    and to the chunk's private buffer row otherwise (``j`` beyond the chunk's last disk);
-    the buffers are added in a fixed order afterwards (:data:`PAR_REDUCE`).  ``sp_hi_``
-    is the highest disk a reaction spilled to (0: none; a spill goes beyond disk 0).
-    """
-    src = pair_src.replace(
-        "for i in range(n):\n",
-        "hi_ = np.uint64(pb[c + 1])\nsp_hi_ = np.uint64(0)\n"
-        "for i in range(pb[c + 1] - 1, pb[c] - 1, -1):\n"
-        + _indent(per_i, 4), 1)
-
-    # consecutive reactions on j (fx, fy, tq, ...) share one branch
+def _split_j_writes(src: str) -> str:
+    """Reactions on ``j`` go to ``fx[j]`` ... when chunk ``c`` owns ``j`` (``j < hi_``),
+    else to its buffer row ``fxb[c, j]`` ..., recording the highest such ``j`` in
+    ``sp_hi_``; consecutive reactions (fx, fy, tq, ...) share one branch."""
     out: list[str] = []
     lines = src.split("\n")
     k = 0
@@ -261,6 +242,29 @@ def _chunked_pairs(pair_src: str, per_i: str) -> str:
         out.append(f"{ind}    if j > sp_hi_:")
         out.append(f"{ind}        sp_hi_ = j")
     return "\n".join(out)
+
+
+_J_WRITE = re.compile(r"^( *)(fx|fy|tq|pf)\[j(, \w+)?\] ([-+]=) (.*)$", re.M)
+
+
+def _chunked_pairs(pair_src: str, per_i: str) -> str:
+    """The fused per-disk and pair loop of thread chunk ``c`` (owner computes).
+
+    Chunk ``c`` owns the disks ``pb[c] <= i < pb[c + 1]`` (equal shares of the estimated
+    cost, :func:`dem.neighbours.split_cost`): walking them in descending order it resets
+    and computes their per-disk forces and then their pairs ``(i, j > i)``, exactly as the
+    serial kernel does.  A pair's reaction on ``j`` goes straight to ``fx[j]`` (and ``fy``,
+    ``tq``, ``pf``) when ``j`` is owned by the same chunk — no other thread touches it —
+    and to the chunk's private buffer row otherwise (``j`` beyond the chunk's last disk);
+    the buffers are added in a fixed order afterwards (:data:`PAR_REDUCE`).  ``sp_hi_``
+    is the highest disk a reaction spilled to (0: none; a spill goes beyond disk 0).
+    """
+    src = pair_src.replace(
+        "for i in range(n):\n",
+        "for i in range(pb[c + 1] - 1, pb[c] - 1, -1):\n"
+        + _indent(per_i, 4), 1)
+
+    return _split_j_writes(src)
 
 
 _DISK_LOOP = re.compile(r"^( *)for i in range\((.*)\):\n", re.M)
@@ -431,7 +435,7 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     par_bonds = _localise(_chunked_bonds(bond_raw), chunked=True) if bond_raw else ""
     # with a pair loop the per-disk forces are fused into each chunk's pair loop
     par_disks = "" if pair_raw else _localise(
-        "for i in range(c * n // nch, (c + 1) * n // nch):\n" + _indent(per_i, 4), chunked=True)
+        "for i in range(pb[c], pb[c + 1]):\n" + _indent(per_i, 4), chunked=True)
     step_begin = _slot(effects, scene, "step_begin", 4)
     post = _slot(effects, scene, "post", 4)
     terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
@@ -475,12 +479,10 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     red_kw = dict(tq=PAR_REDUCE_TQ if rotates else "", pf=PAR_REDUCE_PF if lay.pf else "")
     chunk_lo, chunk_hi = "c * n // nch", "(c + 1) * n // nch"
     reduce_chunk = PAR_REDUCE.format(lo=chunk_lo, hi=chunk_hi, **red_kw)
-    # the range of disks chunk c wrote to its buffers in this force evaluation
-    written = ("lo_w = pb[c + 1]\nhi_w = pb[c + 1] if sp_hi_ == 0 else int(sp_hi_) + 1\n"
-               if pair_raw else "lo_w = n\nhi_w = 0\n")
-    if bond_raw:
-        written += "lo_w = min(lo_w, brng[c, 0])\nhi_w = max(hi_w, brng[c, 1])\n"
-    written += "wr[c, 0] = lo_w\nwr[c, 1] = hi_w\n"
+    # the range of disks chunk c wrote to its buffers in this force evaluation: the
+    # reactions that spilled beyond its last disk, pb[c + 1] <= j <= sp_hi_
+    written = ("wr[c, 0] = pb[c + 1]\n"
+               "wr[c, 1] = pb[c + 1] if sp_hi_ == 0 else int(sp_hi_) + 1\n")
     if post.strip():
         reduce_here = ("        for c in prange(nch):\n" + _indent(reduce_chunk, 12))
         reduce_first = reduce_last = ""
@@ -488,15 +490,8 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
         reduce_here = ""
         reduce_first = _indent(reduce_chunk, 12)
         reduce_last = "    for c in prange(nch):\n" + _indent(reduce_chunk, 8)
-    # the disks each bond chunk touches (bonds never change)
-    bond_range = (
-        "    brng = np.zeros((nch, 2), dtype=np.int64)\n"
-        "    for c in range(nch):\n"
-        "        brng[c, 0] = n\n"
-        "        for b in range(c * nb // nch, (c + 1) * nb // nch):\n"
-        "            brng[c, 0] = min(brng[c, 0], bnd_i[b], bnd_j[b])\n"
-        "            brng[c, 1] = max(brng[c, 1], bnd_i[b] + 1, bnd_j[b] + 1)\n"
-    ) if bond_raw else ""
+    # the bonds of each chunk (bonds are sorted by their first disk)
+    bond_split = "    bs = np.searchsorted(bnd_i, pb)\n" if bond_raw else ""
 
     src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names)) or "(none)"}. Do not edit."""
 import numpy as np
@@ -582,7 +577,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
     pb = split_cost(nl_start, nl_j, x, y, r, nch)
     # wr[c]: the disks chunk c has written to its buffers (none yet: they are empty)
     wr = np.zeros((nch, 2), dtype=np.int64)
-{bond_range}    for it in range(n_steps):
+{bond_split}    for it in range(n_steps):
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
         kick = half if it == 0 else dt
@@ -616,12 +611,14 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
 {rebuild}
         if rebuilt:
             pb = split_cost(nl_start, nl_j, x, y, r, nch)
-{_indent(step_begin, 8)}        lacc[:, :] = 0.0
+{_indent(bond_split, 8)}{_indent(step_begin, 8)}        lacc[:, :] = 0.0
         # one parallel region: each chunk resets and computes the per-disk forces of its
         # disks and the pairs of those disks (owner computes, see _chunked_pairs: reactions
         # on another chunk's disks and all bond forces go to its private buffer row, which
         # the reduction below empties again)
         for c in prange(nch):
+            hi_ = np.uint64(pb[c + 1])
+            sp_hi_ = np.uint64(0)
 {_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{_indent(written, 12)}{reduce_here}        for b in range(nch):
             for q in range(acc.shape[0]):
                 acc[q] += lacc[b, q]

@@ -230,9 +230,8 @@ class Bonds(Effect):
             "    mb = bst[b, BS_m] - bprm[b, BP_km] * (w[i] - w[j]) * dt\n"
             "    bst[b, BS_fn] = fnb\n    bst[b, BS_fs] = fsb\n    bst[b, BS_m] = mb\n"
             "    fxb_ = fnb * nx + fsb * tx\n    fyb_ = fnb * ny + fsb * ty\n"
-            "    fx[i] += fxb_\n    fy[i] += fyb_\n"
-            "    fx[j] -= fxb_\n    fy[j] -= fyb_\n"
-            "    tq[i] += -r[i] * fsb + mb\n    tq[j] += -r[j] * fsb - mb\n"
+            "    fx[i] += fxb_\n    fy[i] += fyb_\n    tq[i] += -r[i] * fsb + mb\n"
+            "    fx[j] -= fxb_\n    fy[j] -= fyb_\n    tq[j] += -r[j] * fsb - mb\n"
             + "".join("    " + ln + "\n" for ln in crit.strip("\n").split("\n"))
             + "    if brk:\n"
             "        bst[b, BS_broken] = 1.0\n"
