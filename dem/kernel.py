@@ -574,7 +574,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
     half = 0.5 * dt
     lim = 0.5 * skin
     dmc = np.zeros((nch, 6))
-    pb = split_cost(nl_start, nl_j, x, y, r, nch)
+    pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
     # wr[c]: the disks chunk c has written to its buffers (none yet: they are empty)
     wr = np.zeros((nch, 2), dtype=np.int64)
 {bond_split}    for it in range(n_steps):
@@ -610,13 +610,15 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
             by1 = max(by1, dmc[c, 5])
 {rebuild}
         if rebuilt:
-            pb = split_cost(nl_start, nl_j, x, y, r, nch)
-{_indent(bond_split, 8)}{_indent(step_begin, 8)}        lacc[:, :] = 0.0
-        # one parallel region: each chunk resets and computes the per-disk forces of its
+            pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
+{_indent(bond_split, 8)}{_indent(step_begin, 8)}        # one parallel region: each chunk resets and computes the per-disk forces of its
         # disks and the pairs of those disks (owner computes, see _chunked_pairs: reactions
         # on another chunk's disks and all bond forces go to its private buffer row, which
         # the reduction below empties again)
         for c in prange(nch):
+            # (zeroed here: ``lacc[:, :] = 0.0`` would be a parallel region of its own)
+            for q in range(lacc.shape[1]):
+                lacc[c, q] = 0.0
             hi_ = np.uint64(pb[c + 1])
             sp_hi_ = np.uint64(0)
 {_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{_indent(written, 12)}{reduce_here}        for b in range(nch):

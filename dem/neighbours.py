@@ -284,11 +284,13 @@ COST_CONTACT, COST_ENTRY = 10.0, 1.0
 
 
 @njit(cache=True)
-def split_cost(start, nbr, x, y, r, nch):
+def split_cost(start, nbr, x, y, r, nch, wstart):
     """Chunk boundaries ``b`` (length ``nch + 1``) over disks, chunk ``c`` holding
     ``b[c] <= i < b[c + 1]``, balanced by estimated cost: each disk
-    costs ``COST_ENTRY`` plus, per list entry, ``COST_CONTACT`` when the pair overlaps now
-    and ``COST_ENTRY`` otherwise (contacts dominate the pair loop).
+    costs ``COST_ENTRY`` plus, per pair-list entry, ``COST_CONTACT`` when the pair overlaps
+    now and ``COST_ENTRY`` otherwise (contacts dominate the pair loop), plus
+    ``COST_CONTACT`` per wall-list entry (``wstart``, the wall list's CSR starts: at
+    N = 1e3 the disks on the terrain are a large share of the work).
 
     Examples
     --------
@@ -296,14 +298,14 @@ def split_cost(start, nbr, x, y, r, nch):
     >>> x = np.array([0.0, 1.0, 2.0, 10.0, 11.0, 20.0])
     >>> r = np.full(6, 0.6)
     >>> start = np.array([0, 2, 3, 3, 4, 4, 4]); nbr = np.array([1, 2, 2, 4])
-    >>> split_cost(start, nbr, x, np.zeros(6), r, 2).tolist()
+    >>> split_cost(start, nbr, x, np.zeros(6), r, 2, np.zeros(7, dtype=np.int64)).tolist()
     [0, 2, 6]
     """
     n = start.shape[0] - 1
     cum = np.empty(n + 1)
     cum[0] = 0.0
     for i in range(n):
-        c = COST_ENTRY
+        c = COST_ENTRY + COST_CONTACT * (wstart[i + 1] - wstart[i])
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             dx = x[i] - x[j]
