@@ -66,3 +66,10 @@ def test_verification_overrides(name, overrides):
             for k in path.split("."):
                 cur = cur[k]
             assert cur == value, (key, path)
+
+
+@pytest.mark.parametrize("name", ["s2_zhao2017_study", "s3_zhao2018_study", "s4_lin2022_study",
+                                  "slide_and_stop_study", "two_clasts_study"])
+def test_study_scenes_have_at_least_20000_disks(name):
+    """The study resolution of every bonded scene: >= 20,000 disks."""
+    assert dem.load_scene(name).n_particles >= 20_000
