@@ -475,7 +475,6 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     # the reduction of the thread buffers into fx (and pf): right after the force regions
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
-    # bonds write both ends to the buffers: every chunk's row may then hold disk i
     red_kw = dict(tq=PAR_REDUCE_TQ if rotates else "", pf=PAR_REDUCE_PF if lay.pf else "")
     chunk_lo, chunk_hi = "c * n // nch", "(c + 1) * n // nch"
     reduce_chunk = PAR_REDUCE.format(lo=chunk_lo, hi=chunk_hi, **red_kw)
@@ -548,7 +547,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
         by0 = np.inf
         by1 = -np.inf
         for i in range(n):
-{_indent(kick_drift.format(**serial_names), 12)}        # terrain displacement since the last build counts toward the skin
+{_indent(kick_drift.format(**serial_names), 12)}        # the terrain's displacement since the last wall build counts toward the wall skin
 {rebuild}
 {_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
@@ -565,10 +564,10 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
                      ref_c, skin,
                      seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,
                      bnd_i, bnd_j, bprm, bst, nch, fxb, fyb, tqb, pfb, lacc):
-    """``advance`` split into ``nch`` thread chunks (prange): disks and their pairs by
-    equal shares of the estimated cost (``split_cost``); pair reactions on another
-    chunk's disks and bond forces go to per-chunk buffers reduced in a fixed order, so a
-    run is reproducible for a given ``nch``."""
+    """``advance`` split into ``nch`` thread chunks (prange): disks, their pairs and their
+    bonds by equal shares of the estimated cost (``split_cost``); reactions on another
+    chunk's disks go to per-chunk buffers reduced in a fixed order, so a run is
+    reproducible for a given ``nch``."""
 {bind}    n = x.shape[0]
     nb = bnd_i.shape[0]
     half = 0.5 * dt
@@ -612,9 +611,9 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
         if rebuilt:
             pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
 {_indent(bond_split, 8)}{_indent(step_begin, 8)}        # one parallel region: each chunk resets and computes the per-disk forces of its
-        # disks and the pairs of those disks (owner computes, see _chunked_pairs: reactions
-        # on another chunk's disks and all bond forces go to its private buffer row, which
-        # the reduction below empties again)
+        # disks, the pairs and then the bonds of those disks (owner computes, see
+        # _chunked_pairs and _chunked_bonds: reactions on another chunk's disks go to its
+        # private buffer row, which the next reduction empties again)
         for c in prange(nch):
             # (zeroed here: ``lacc[:, :] = 0.0`` would be a parallel region of its own)
             for q in range(lacc.shape[1]):
@@ -705,7 +704,6 @@ def _dependency_stamp(src: str) -> str:
         text = Path(origin).read_bytes() if origin else b""
         parts.append(f"# {mod} {hashlib.sha256(text).hexdigest()[:16]}\n")
     return "\n# source of the imported modules (see dem.kernel._dependency_stamp):\n" + "".join(parts)
-
 
 
 def build_kernel(effects: list[Any], scene: Any) -> tuple[Any, KernelLayout, str]:
