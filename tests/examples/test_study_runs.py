@@ -62,3 +62,20 @@ def test_table_without_runs_and_bad_values_are_refused(tmp_path: Path) -> None:
 
 def test_override_numbers_compare_as_floats() -> None:
     assert study_runs._numbers_as_float({"a": [70, True], "b": 1.5}) == {"a": [70.0, True], "b": 1.5}
+
+
+def test_s3_table_compares_the_front_speed_with_the_p_wave_speed(tmp_path: Path) -> None:
+    import boost
+    import dem
+
+    obs = _obs(0.5, 0.49) | {"front_speed": 900.0, "front_speed_ci": [880.0, 920.0],
+                             "damage_layers": [1.0, 0.9, 0.6, 0.3, 0.1, 0.05]}
+    d = tmp_path / "s3_zhao2018" / "T2"
+    d.mkdir(parents=True)
+    (d / "observables.json").write_text(json.dumps(obs))
+    (row,) = study_runs.table_rows("s3", tmp_path, tier="ci")
+    porosity = dem.load_scene("s3_zhao2018", config="T2").frames["block"]["porosity"]
+    vp = float(boost.p_wave_speed(1.25e9, 0.25, porosity, 2650.0))
+    assert row["config"] == "T2" and row["front speed (m/s)"] == "900 [880, 920]"
+    assert float(row["v_p (m/s)"]) == pytest.approx(vp, rel=5e-3)
+    assert float(row["front / v_p"]) == pytest.approx(900.0 / vp, rel=5e-2)
