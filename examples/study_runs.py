@@ -115,8 +115,15 @@ def record(folder: Path, family: str, result: Any, value: str, **meta: Any) -> d
     return obs
 
 
-def run_one(family: str, value: str, out: Path, tier: str, threads: int, progress: bool) -> Path:
-    """Run one configuration unless ``OUT/<scene>/<value>/observables.json`` exists."""
+#: samples between checkpoints of a study run (~1,500 samples per run): an interrupted run
+#: (session end, reboot) resumes from the last one, bit-identical on one thread
+CHECKPOINT_EVERY = 50
+
+
+def run_one(family: str, value: str, out: Path, tier: str, threads: int, progress: bool,
+            checkpoint_every: int = CHECKPOINT_EVERY) -> Path:
+    """Run one configuration unless ``OUT/<scene>/<value>/observables.json`` exists; resume
+    it from ``OUT/<scene>/<value>/checkpoint.npz`` when an earlier process left one."""
     fam = FAMILIES[family]
     name = fam[tier]
     folder = out / name / value
@@ -124,10 +131,16 @@ def run_one(family: str, value: str, out: Path, tier: str, threads: int, progres
         print(f"{name} {fam['key']}={value}: already done ({folder})", flush=True)
         return folder
     scene = dem.load_scene(name, **{fam["key"]: fam["cast"](value)})
+    resume = (folder / "checkpoint.npz").exists()
+    if resume:
+        print(f"{name} {fam['key']}={value}: resuming from {folder / 'checkpoint.npz'}", flush=True)
     t0 = time.perf_counter()
-    result = dem.run(scene, out=folder, progress=progress, threads=threads)
+    result = dem.run(scene, out=folder, progress=progress, threads=threads,
+                     checkpoint_every=checkpoint_every, resume=resume)
     wall = time.perf_counter() - t0
-    obs = record(folder, family, result, value, threads=threads, wall_s=wall, commit=_commit())
+    # wall_s of a resumed run counts only this process's part
+    obs = record(folder, family, result, value, threads=threads, wall_s=wall, commit=_commit(),
+                 resumed=resume)
     print(f"{name} {fam['key']}={value}: done in {wall / 60:.1f} min; boost {obs['boost']:.3g}, "
           f"damage {obs['damage']:.3g}, fragments {obs['fragments']}", flush=True)
     return folder

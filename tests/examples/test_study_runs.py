@@ -79,3 +79,21 @@ def test_s3_table_compares_the_front_speed_with_the_p_wave_speed(tmp_path: Path)
     assert row["config"] == "T2" and row["front speed (m/s)"] == "900 [880, 920]"
     assert float(row["v_p (m/s)"]) == pytest.approx(vp, rel=5e-3)
     assert float(row["front / v_p"]) == pytest.approx(900.0 / vp, rel=5e-2)
+
+
+def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path: Path) -> None:
+    """A study run left unfinished (session end) resumes from its checkpoint and gives the
+    observables of an uninterrupted run (one thread: bit-identical)."""
+    import dem
+
+    whole = study_runs.run_one("s2", "60", tmp_path / "whole", "ci", 1, False, checkpoint_every=5)
+    part = tmp_path / "part" / "s2_zhao2017" / "60"
+    scene = dem.load_scene("s2_zhao2017", slope_deg=60.0)
+    dem.run(scene, out=part, progress=False, checkpoint_every=5, stop_after=40)
+    assert (part / "checkpoint.npz").exists() and not (part / "observables.json").exists()
+    folder = study_runs.run_one("s2", "60", tmp_path / "part", "ci", 1, False, checkpoint_every=5)
+    a = json.loads((whole / "observables.json").read_text())
+    b = json.loads((folder / "observables.json").read_text())
+    assert b["resumed"] is True and a["resumed"] is False
+    for k in ("boost", "damage", "fragments", "E_frag_over_E0", "E_diss_over_E0", "L_s"):
+        assert a[k] == b[k], k
