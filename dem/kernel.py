@@ -727,7 +727,8 @@ def build_kernel(effects: list[Any], scene: Any) -> tuple[Any, KernelLayout, str
     modname = f"rockboost_kernel_{digest}"
     path = _cache_dir() / f"{modname}.py"
     if modname in _LOADED:
-        return _LOADED[modname], lay, str(path)
+        # the file it was imported from (the cache directory may have changed since)
+        return _LOADED[modname], lay, str(_LOADED[modname].__file__)
     if not path.exists() or path.read_text() != src:
         tmp = path.with_suffix(f".tmp{os.getpid()}")
         tmp.write_text(src)

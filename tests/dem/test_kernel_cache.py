@@ -23,15 +23,17 @@ def test_stamp_names_each_imported_module_with_its_source_hash():
 
 
 def test_kernel_file_carries_the_stamp_and_changes_with_it(tmp_path, monkeypatch):
+    import dem.kernel as k
+
+    # a private module registry: kernels imported from tmp_path stay out of other tests
+    monkeypatch.setattr(k, "_LOADED", {})
     monkeypatch.setenv("ROCKBOOST_KERNEL_CACHE", str(tmp_path))
     scene = dem.load_scene("free_fall")
     _, _, path = build_kernel(scene.effect_list(), scene)
     text = Path(path).read_text()
     assert "# dem.neighbours " in text
+    assert Path(path).parent == tmp_path
     # another version of dem.neighbours gives another file name (a fresh compile)
-    import dem.kernel as k
-
     monkeypatch.setattr(k, "_dependency_stamp", lambda src: "\n# dem.neighbours changed\n")
-    monkeypatch.setattr(k, "_LOADED", {})
     _, _, path2 = build_kernel(scene.effect_list(), scene)
     assert path2 != path
