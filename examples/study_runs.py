@@ -246,7 +246,8 @@ def p_wave_of_packing(scene_name: str, config: str) -> float:
 
 def _order(value: float, reference: float) -> str:
     ratio = value / reference
-    return f"2D/3D = {ratio:.2g} ({'same order' if 0.5 <= ratio <= 2.0 else 'differs'})"
+    # three digits: a ratio just above 2 must not print as "2" next to "differs"
+    return f"2D/3D = {ratio:.3g} ({'same order' if 0.5 <= ratio <= 2.0 else 'differs'})"
 
 
 def s2_comparison(out: Path, tier: str = "study") -> list[str]:

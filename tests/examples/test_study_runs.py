@@ -38,9 +38,9 @@ def test_s2_table_rows_and_comparison(tmp_path: Path) -> None:
     assert rows[1]["boost 3D (Zhao T2)"] == "0.091" and rows[3]["boost"] == "inf"
     text = "\n".join(study_runs.s2_comparison(tmp_path))
     assert "trend agrees" in text
-    assert "boost at 60 deg: 0.19 vs 0.091, 2D/3D = 2.1 (differs)" in text
-    assert "damage ratio at 40 deg: 0.3 vs 0.396, 2D/3D = 0.76 (same order)" in text
-    assert "E_frag/E0 at 70 deg: 0.0188 vs 0.0395, 2D/3D = 0.48 (differs)" in text
+    assert "boost at 60 deg: 0.19 vs 0.091, 2D/3D = 2.09 (differs)" in text
+    assert "damage ratio at 40 deg: 0.3 vs 0.396, 2D/3D = 0.758 (same order)" in text
+    assert "E_frag/E0 at 70 deg: 0.0188 vs 0.0395, 2D/3D = 0.476 (differs)" in text
     assert "not run yet: 50, 80 deg" in text
     md = study_runs.write_table("s2", tmp_path)
     assert (tmp_path / "s2_table.md").read_text() == md
