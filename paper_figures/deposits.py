@@ -113,14 +113,19 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         groups[S2] = s2
     # common extent per scene: the deposits of all its runs, padded by two disk diameters
     extent: dict[str, tuple[float, float, float]] = {}
+    beyond: dict[str, int] = {}
     for scene, runs in groups.items():
         last = [r.snapshots[-1] for r in runs.values()]
         pad = 4.0 * max(float(np.max(sn["radius"])) for sn in last)
         xs = np.concatenate([sn["x"] for sn in last])
         ys = np.concatenate([sn["y"] + sn["radius"] for sn in last])
-        # top of the deposit: 99.5th percentile (a few disks left on a steep slope do not count)
-        extent[scene] = (float(min(xs.min(), 0.0)) - pad, float(xs.max()) + pad,
+        # top of the deposit: 99.5th percentile (a few disks left on a steep slope do not
+        # count); its far end: 99.9th percentile (one ejected disk far ahead would squeeze
+        # every panel), the disks beyond counted in the caption
+        x_end = float(np.percentile(xs, 99.9)) + pad
+        extent[scene] = (float(min(xs.min(), 0.0)) - pad, x_end,
                          float(np.percentile(ys, 99.5)) + pad / 2)
+        beyond[scene] = int(np.count_nonzero(xs > x_end))
     nrow = max(len(runs) for runs in groups.values())
     ncol = len(groups)
     exag_txt: list[str] = []
@@ -181,6 +186,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                 cax.plot(xs_c, P, color=style.COLORS[k % 6], label=key_label(key))
             exag_txt.append(f"{scene}: {exag:.1f}x" + (f" (disks smaller than {MIN_DISK_PT:g} pt drawn "
                                                        f"as {MIN_DISK_PT:g}-pt dots)" if dots.get(scene) else ""))
+            cax.set_xlim(x0, x1)
             cax.axvline(0.0, color="k", lw=0.6, ls=":")
             cax.set_xlabel("x (m), kink at 0")
             cax.set_ylabel("cumulative mass fraction (–)")
@@ -199,7 +205,11 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "horizontal size, the vertical positions stretched). S1 disks are one colour per run"
                + ("; S2 disks are coloured by fragment (dem.clusters.snapshot_fragments, ≥ 10 bonded "
                   "disks), debris grey" if S2 in groups else "")
-               + ". Bottom: cumulative mass fraction (dimensionless) at or behind x vs x (m) for every run, one panel per scene." + missing),
+               + ". Bottom: cumulative mass fraction (dimensionless) at or behind x vs x (m) for every run, one panel per scene."
+               + " The x axes end at the 99.9th percentile of the final disk positions of a scene's runs"
+               " plus four radii; beyond it (outside the frame, all runs together): "
+               + ", ".join(f"{scene} {n} disk{'s' if n != 1 else ''}" for scene, n in beyond.items())
+               + "." + missing),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))
     return paths
