@@ -33,6 +33,7 @@ velocity, zero unless a terrain-motion effect is present).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import os
@@ -113,6 +114,17 @@ REBUILD_SRC = """        tdx, tdy = terrain_offset(t, shake)
             ref_c[0] = 0.5 * (bx0 + bx1)
             ref_c[1] = 0.5 * (by0 + by1)
             rebuilt = False"""
+
+#: the skin checks' per-step accumulators (REBUILD_SRC): name -> (start value, how two
+#: chunks' values combine, the name inside a thread chunk)
+SKIN_ACC = {
+    "dmax": ("0.0", "max", "dm_"),       # max |d_i - c|^2 (pair list)
+    "dwmax": ("0.0", "max", "dw_"),      # max |x_i - wref_i|^2 (wall list)
+    "bx0": ("np.inf", "min", "b0_"),     # bounding box of the d_i (next step's c)
+    "bx1": ("-np.inf", "max", "b1_"),
+    "by0": ("np.inf", "min", "b2_"),
+    "by1": ("-np.inf", "max", "b3_"),
+}
 
 #: accumulators always present
 BASE_ACC = ("first_floor_px", "first_floor_py", "first_floor_t")
@@ -470,8 +482,15 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
         "if dd > {dwmax}:\n"
         "    {dwmax} = dd\n"
     )
-    serial_names = dict(dmax="dmax", dwmax="dwmax", bx0="bx0", bx1="bx1", by0="by0", by1="by1")
-    chunk_names = dict(dmax="dm_", dwmax="dw_", bx0="b0_", bx1="b1_", by0="b2_", by1="b3_")
+    serial_names = {k: k for k in SKIN_ACC}
+    chunk_names = {k: v[2] for k, v in SKIN_ACC.items()}
+    # their start values; in the parallel kernel each chunk's values go to its row of dmc
+    # and are combined after the region
+    skin_init = "".join(f"{k} = {v[0]}\n" for k, v in SKIN_ACC.items())
+    chunk_init = "".join(f"{v[2]} = {v[0]}\n" for v in SKIN_ACC.values())
+    chunk_store = "".join(f"dmc[c, {q}] = {v[2]}\n" for q, v in enumerate(SKIN_ACC.values()))
+    skin_combine = skin_init + "for c in range(nch):\n" + "".join(
+        f"    {k} = {v[1]}({k}, dmc[c, {q}])\n" for q, (k, v) in enumerate(SKIN_ACC.items()))
     # the reduction of the thread buffers into fx (and pf): right after the force regions
     # when a post slot needs the total forces, otherwise deferred into the next step's
     # kick region (one parallel region less per step) and once more before the last kick
@@ -540,13 +559,7 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
         kick = half if it == 0 else dt
-{_indent(terrain_motion, 8)}        dmax = 0.0
-        dwmax = 0.0
-        bx0 = np.inf
-        bx1 = -np.inf
-        by0 = np.inf
-        by1 = -np.inf
-        for i in range(n):
+{_indent(terrain_motion, 8)}{_indent(skin_init, 8)}        for i in range(n):
 {_indent(kick_drift.format(**serial_names), 12)}        # the terrain's displacement since the last wall build counts toward the wall skin
 {rebuild}
 {_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
@@ -572,7 +585,7 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
     nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
-    dmc = np.zeros((nch, 6))
+    dmc = np.zeros((nch, {len(SKIN_ACC)}))
     pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
     # wr[c]: the disks chunk c has written to its buffers (none yet: they are empty)
     wr = np.zeros((nch, 2), dtype=np.int64)
@@ -581,33 +594,8 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
         t = t0 + (it + 1) * dt
         kick = half if it == 0 else dt
 {_indent(terrain_motion, 8)}        for c in prange(nch):
-            dm_ = 0.0
-            dw_ = 0.0
-            b0_ = np.inf
-            b1_ = -np.inf
-            b2_ = np.inf
-            b3_ = -np.inf
-{reduce_first}            for i in range(c * n // nch, (c + 1) * n // nch):
-{_indent(kick_drift.format(**chunk_names), 16)}            dmc[c, 0] = dm_
-            dmc[c, 1] = dw_
-            dmc[c, 2] = b0_
-            dmc[c, 3] = b1_
-            dmc[c, 4] = b2_
-            dmc[c, 5] = b3_
-        dmax = 0.0
-        dwmax = 0.0
-        bx0 = np.inf
-        bx1 = -np.inf
-        by0 = np.inf
-        by1 = -np.inf
-        for c in range(nch):
-            dmax = max(dmax, dmc[c, 0])
-            dwmax = max(dwmax, dmc[c, 1])
-            bx0 = min(bx0, dmc[c, 2])
-            bx1 = max(bx1, dmc[c, 3])
-            by0 = min(by0, dmc[c, 4])
-            by1 = max(by1, dmc[c, 5])
-{rebuild}
+{_indent(chunk_init, 12)}{reduce_first}            for i in range(c * n // nch, (c + 1) * n // nch):
+{_indent(kick_drift.format(**chunk_names), 16)}{_indent(chunk_store, 12)}{_indent(skin_combine, 8)}{rebuild}
         if rebuilt:
             pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
 {_indent(bond_split, 8)}{_indent(step_begin, 8)}        # one parallel region: each chunk resets and computes the per-disk forces of its
@@ -689,6 +677,16 @@ _LOADED: dict[str, Any] = {}
 _IMPORT = re.compile(r"^from (dem[.\w]*) import ", re.M)
 
 
+@functools.cache
+def _module_hash(mod: str) -> str:
+    """Hash of a module's source file, read once per process (the imported module, which
+    the kernel uses, does not change while the process runs)."""
+    spec = importlib.util.find_spec(mod)
+    origin = spec.origin if spec is not None else None
+    text = Path(origin).read_bytes() if origin else b""
+    return hashlib.sha256(text).hexdigest()[:16]
+
+
 def _dependency_stamp(src: str) -> str:
     """A trailing comment with the hashes of the rockboost modules the kernel imports.
 
@@ -697,12 +695,7 @@ def _dependency_stamp(src: str) -> str:
     text (and so in its file name), a change there compiles a new kernel instead of
     loading one linked against the old functions.
     """
-    parts = []
-    for mod in sorted(set(_IMPORT.findall(src))):
-        spec = importlib.util.find_spec(mod)
-        origin = spec.origin if spec is not None else None
-        text = Path(origin).read_bytes() if origin else b""
-        parts.append(f"# {mod} {hashlib.sha256(text).hexdigest()[:16]}\n")
+    parts = [f"# {mod} {_module_hash(mod)}\n" for mod in sorted(set(_IMPORT.findall(src)))]
     return "\n# source of the imported modules (see dem.kernel._dependency_stamp):\n" + "".join(parts)
 
 
