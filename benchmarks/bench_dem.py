@@ -4,7 +4,9 @@ All on the LAMMPS reference scene ``bench_kink`` (hex block on a 30° incline, H
 contacts with tangential history, walls), measured in one run on this machine:
 
 * particle-steps/s of the warm kernel (``Engine.advance``), 1 and 2 threads, for
-  N ≈ 1e3, 1e4, 1e5 (best of ``--repeats``, interleaved), and the speed-up;
+  N ≈ 1e3, 1e4, 1e5 (best of ``--repeats``, interleaved), and the speed-up; 2 threads
+  with the default synchronisation (``sync = "auto"``: the spin-barrier team kernel)
+  and with two Numba parallel regions per step (``sync = "regions"``);
 * cold start (a fresh process with an empty kernel cache: code generation + Numba
   compilation + the first steps) vs warm start (a second fresh process reusing the
   cache, ``cache=True``);
@@ -65,17 +67,20 @@ def throughput(sizes: list[int], repeats: int) -> list[dict]:
     for n in sizes:
         steps = STEPS.get(n, max(100, int(4e6 / n)))
         scene = dem.load_scene("bench_kink", n_particles=n, n_steps=steps)
-        engines = {th: dem.Engine(scene, threads=th) for th in (1, 2)}
+        # 2 threads: the default synchronisation (spin-barrier team) and Numba regions
+        engines = {1: dem.Engine(scene, threads=1), 2: dem.Engine(scene, threads=2),
+                   "2r": dem.Engine(scene, threads=2, sync="regions")}
         for eng in engines.values():
             eng.advance(20)  # compile / warm up
-        best = {1: 0.0, 2: 0.0}
+        best = dict.fromkeys(engines, 0.0)
         for _ in range(repeats):
             for th, eng in engines.items():
                 t0 = time.perf_counter()
                 eng.advance(steps)
                 best[th] = max(best[th], scene.n_particles * steps / (time.perf_counter() - t0))
         rows.append({"n": scene.n_particles, "steps": steps, "ps_1": best[1], "ps_2": best[2],
-                     "speedup": best[2] / best[1]})
+                     "speedup": best[2] / best[1], "sync_2": engines[2].sync,
+                     "ps_2_regions": best["2r"], "speedup_regions": best["2r"] / best[1]})
     return rows
 
 
@@ -118,9 +123,11 @@ def main() -> None:
     print(f"machine: {_cpu()}, {os.cpu_count()} cores; threading layer "
           f"{os.environ.get('NUMBA_THREADING_LAYER', 'omp (rockboost default)')}")
     rows = throughput(a.sizes, a.repeats)
-    print(f"{'N':>8} {'steps':>6} {'1 thread ps/s':>14} {'2 threads ps/s':>15} {'speed-up':>9}")
+    print(f"{'N':>8} {'steps':>6} {'1 thread ps/s':>14} {'2 threads ps/s':>15} {'speed-up':>9}"
+          f" {'(sync)':>8} {'2 thr. regions':>15} {'speed-up':>9}")
     for r in rows:
-        print(f"{r['n']:8d} {r['steps']:6d} {r['ps_1']:14.3e} {r['ps_2']:15.3e} {r['speedup']:9.2f}")
+        print(f"{r['n']:8d} {r['steps']:6d} {r['ps_1']:14.3e} {r['ps_2']:15.3e} {r['speedup']:9.2f}"
+              f" {r['sync_2']:>8} {r['ps_2_regions']:15.3e} {r['speedup_regions']:9.2f}")
     st = start_times()
     print(f"start (fresh process, N = 1e3, 10 steps): cold {st['cold_s']:.1f} s (empty "
           f"kernel cache: generate + compile), warm {st['warm_s']:.1f} s (cached)")

@@ -50,7 +50,7 @@ def worker(n: int, steps: int, threads: int, cold: bool) -> dict[str, Any]:
     eng = dem.Engine(scene, threads=threads) if threads > 1 else dem.Engine(scene)
     eng.advance(1)
     t2 = time.perf_counter()
-    out: dict[str, Any] = {"n": scene.n_particles, "threads": threads,
+    out: dict[str, Any] = {"n": scene.n_particles, "threads": threads, "sync": eng.sync,
                            "import_load_s": t1 - t0, "first_call_s": t2 - t1}
     if cold:
         return out

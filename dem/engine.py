@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import platform
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -68,6 +70,14 @@ def versions() -> dict[str, str]:
             "numba": numba.__version__, "rockboost": rb, "platform": platform.platform()}
 
 
+def _cores_available() -> int:
+    """CPUs this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
 class Engine:
     """Holds the state of one run of a :class:`~dem.scene.Scene`.
 
@@ -83,7 +93,30 @@ class Engine:
     10
     """
 
-    def __init__(self, scene: Scene, threads: int = 1):
+    #: how threads synchronise (``sync``): see :class:`Engine`
+    SYNC_MODES = ("auto", "team", "regions")
+
+    def __init__(self, scene: Scene, threads: int = 1, sync: str = "auto"):
+        """
+        Parameters
+        ----------
+        scene : Scene
+            A validated scene.
+        threads : int
+            Threads for the step (1 = serial kernel), at most ``NUMBA_NUM_THREADS``.
+        sync : {"auto", "team", "regions"}
+            With ``threads > 1``: ``"regions"`` opens two Numba parallel regions per
+            step (``advance_parallel``); ``"team"`` keeps one region open between
+            neighbour rebuilds, the threads meeting at spin barriers
+            (``advance_team``, :mod:`dem.spin_barrier`): the same arithmetic in the same
+            order, so bit-identical results, with less overhead per step — it needs
+            ``threads`` cores free (spinning threads on a shared core are slow) and a
+            scene without a post slot (local damping, stress proxy). ``"auto"`` picks
+            ``"team"`` when the kernel has it and the process may use at least
+            ``threads`` cores, else ``"regions"``. When the team threads do not meet (they
+            are not running concurrently) the engine warns and falls back to
+            ``"regions"`` for the rest of the run.
+        """
         import numba
 
         if not isinstance(threads, int) or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
@@ -91,6 +124,8 @@ class Engine:
                 f"threads = {threads!r} is out of range: valid range [1, "
                 f"{numba.config.NUMBA_NUM_THREADS}] (NUMBA_NUM_THREADS)"
             )
+        if sync not in self.SYNC_MODES:
+            raise ValueError(f"sync = {sync!r} is not one of {self.SYNC_MODES}")
         self.threads = threads
         self.scene = scene
         self.effect_names = tuple(scene.effects)
@@ -151,6 +186,23 @@ class Engine:
             st["bst"] = np.zeros((0, len(BST)))
         self.n_bonds = int(self.bnd_i.shape[0])
         self.state = st
+        has_team = hasattr(self.mod, "advance_team")
+        if sync == "team" and threads > 1 and not has_team:
+            raise ValueError(
+                f"sync = 'team' is not available for effects {sorted(self.effect_names)}: "
+                "a post slot (local_damping, stress_proxy) needs the total forces between "
+                "the force phase and the next kick; use sync = 'regions' or 'auto'")
+        #: the synchronisation in use ("serial" with one thread)
+        self.sync = ("serial" if threads == 1 else
+                     "team" if has_team and (sync == "team" or (
+                         sync == "auto" and _cores_available() >= threads)) else "regions")
+        if self.sync == "team":
+            from dem.kernel import CTL_SIZE
+            from dem.spin_barrier import BAR_SIZE
+
+            self._team = (np.zeros(BAR_SIZE, dtype=np.int64),
+                          np.zeros((2, threads), dtype=np.int64),
+                          np.zeros(CTL_SIZE, dtype=np.int64))
         if threads > 1:
             npf = st["pf"].shape[1] if self.layout.pf else 0
             self._buf = (np.zeros((threads, n)), np.zeros((threads, n)), np.zeros((threads, n)),
@@ -188,7 +240,19 @@ class Engine:
             import numba
 
             numba.set_num_threads(self.threads)
-            out = self.mod.advance_parallel(*args, self.threads, *self._buf)
+            if self.sync == "team":
+                from dem.kernel import CTL_FAILED
+
+                out = self.mod.advance_team(*self._team, *args, self.threads, *self._buf)
+                if self._team[2][CTL_FAILED]:
+                    # nothing was changed: the threads did not run concurrently
+                    warnings.warn(
+                        f"the {self.threads} team threads did not meet (they are not "
+                        "running concurrently); continuing with sync = 'regions'",
+                        RuntimeWarning, stacklevel=2)
+                    self.sync = "regions"
+            if self.sync != "team":
+                out = self.mod.advance_parallel(*args, self.threads, *self._buf)
         (s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"]) = out
         done = int(s["status"][5])
         self.step += done

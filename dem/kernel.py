@@ -401,6 +401,196 @@ def _particle_forces(effects: list[Any], scene: Any, lay: KernelLayout, moving: 
     return src
 
 
+#: arguments shared by ``advance_parallel``, ``advance_team`` and ``team_chunk``
+_PAR_ARGS = (
+    "n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I,\n"
+    "mobile, pf, nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, wref_x, wref_y, ref_c, skin,\n"
+    "seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,\n"
+    "bnd_i, bnd_j, bprm, bst, nch, fxb, fyb, tqb, pfb, lacc")
+
+#: team control slots (``ctl``): steps done when the region closed, whether it closed
+#: for a neighbour rebuild, whether the threads failed to meet (``rendezvous``)
+CTL_IT, CTL_REBUILD, CTL_FAILED = range(3)
+CTL_SIZE = 4
+
+_ACC_RESET = re.compile(r"^acc\[ACC_\w+\] = [-+0-9.e]+$")
+
+
+def _team_eligible(step_begin: str, post: str) -> bool:
+    """Whether the team kernel can run these slots: no post slot (it needs the total
+    forces between the force phase and the next kick, i.e. one more barrier), and a
+    step-begin slot that only resets run accumulators (chunk 0 runs it while the other
+    chunks compute forces, which write their own ``lacc`` row, never ``acc``)."""
+    if post.strip():
+        return False
+    lines = [ln.strip() for ln in step_begin.splitlines()]
+    return all(not ln or ln.startswith("#") or _ACC_RESET.match(ln) for ln in lines)
+
+
+_TEAM_TEMPLATE = '''CTL_IT, CTL_REBUILD, CTL_FAILED = {CTL_IT}, {CTL_REBUILD}, {CTL_FAILED}
+
+
+@njit(cache=True)
+def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, wr{extra},
+               {targs}):
+    """Steps ``it0`` ... of thread chunk ``c`` inside the team region (``advance_team``)."""
+{bind}    n = x.shape[0]
+    nb = bnd_i.shape[0]
+    half = 0.5 * dt
+    lim = 0.5 * skin
+    if not rendezvous(bar, nch, first):
+        ctl[CTL_FAILED] = 1
+        return
+    gen = 0
+    it = it0
+    while it < n_steps:
+        step = step0 + it + 1
+        t = t0 + (it + 1) * dt
+        kick = half if it == 0 else dt
+{terrain_motion}        if pending:
+            pending = False
+        else:
+{chunk_init}{reduce_first}            for i in range(pb[c], pb[c + 1]):
+{kick_drift}{chunk_store}            gen = barrier(bar, nch, gen)
+{skin_combine}{decide}{step_begin}        for q in range(lacc.shape[1]):
+            lacc[c, q] = 0.0
+        hi_ = np.uint64(pb[c + 1])
+        sp_hi_ = np.uint64(0)
+{force_phase}        votes[gen & 1, c] = 1 if status[ST_CODE] != STATUS_OK else 0
+        gen = barrier(bar, nch, gen)
+        err = False
+        for b in range(nch):
+            if votes[(gen - 1) & 1, b] != 0:
+                err = True
+        if c == 0:
+            for b in range(nch):
+                for q in range(acc.shape[0]):
+                    acc[q] += lacc[b, q]
+            status[ST_STEPS_DONE] = it + 1
+        it += 1
+        if err:
+            break
+    if c == 0:
+        ctl[CTL_IT] = it
+        ctl[CTL_REBUILD] = 0
+
+
+@njit(cache=True, parallel=True)
+def advance_team(bar, votes, ctl,
+                 {args}):
+    """``advance_parallel`` with one parallel region per neighbour rebuild instead of two
+    per step: the ``nch`` threads run the steps together, meeting at spin barriers
+    (``team_chunk``). Requires ``nch`` concurrently running threads: when they do not
+    meet on entry, it returns at once with nothing changed and ``ctl[CTL_FAILED] = 1``."""
+{bind}    n = x.shape[0]
+    nb = bnd_i.shape[0]
+    half = 0.5 * dt
+    lim = 0.5 * skin
+    dmc = np.zeros((nch, {n_skin}))
+    pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
+    wr = np.zeros((nch, 2), dtype=np.int64)
+{bond_split}    it = 0
+    pending = False
+    first = True
+    ctl[CTL_FAILED] = 0
+    while True:
+        for q in range(bar.shape[0]):
+            bar[q] = 0
+        ctl[CTL_REBUILD] = 0
+        for c in prange(nch):
+            team_chunk(c, first, it, pending, bar, votes, ctl, dmc, pb, wr{extra},
+                       {pass_args})
+        if ctl[CTL_FAILED] != 0:
+            # leave by the loop: a ``return`` here was seen to still apply the half
+            # kick below (Numba 0.68, parallel=True; tests/dem/test_parallel_kernels.py)
+            break
+        first = False
+        it = ctl[CTL_IT]
+        if ctl[CTL_REBUILD] == 0:
+            break
+        step = step0 + it + 1
+        t = t0 + (it + 1) * dt
+{skin_combine_d}{rebuild}        if rebuilt:
+            pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
+{bond_split_d}        pending = True
+    if ctl[CTL_FAILED] == 0:
+{reduce_last}        for i in range(n):
+            vx[i] += half * fx[i] * inv_m[i]
+            vy[i] += half * fy[i] * inv_m[i]
+{rot_kick}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
+
+
+'''
+
+_TEAM_DECIDE = (
+    "tdx, tdy = terrain_offset(t, shake)\n"
+    "if (np.sqrt(dwmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim\n"
+    "        or np.sqrt(dmax) > lim):\n"
+    "    # a list must be rebuilt: all threads leave, advance_team rebuilds it\n"
+    "    if c == 0:\n"
+    "        ctl[CTL_IT] = it\n"
+    "        ctl[CTL_REBUILD] = 1\n"
+    "    return\n"
+    "if c == 0:\n"
+    "    ref_c[0] = 0.5 * (bx0 + bx1)\n"
+    "    ref_c[1] = 0.5 * (by0 + by1)\n"
+)
+
+
+def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_first: str,
+                 reduce_last: str, kick_drift: str, chunk_store: str, skin_combine: str,
+                 rebuild: str, step_begin: str, force_phase: str, bond_split: str,
+                 n_skin: int, rotates: bool) -> str:
+    """Source of ``advance_team`` and its per-thread body ``team_chunk``.
+
+    The same chunks, in the same order, as ``advance_parallel`` (so a run is
+    bit-identical to it for the same number of chunks), but the region stays open over
+    many steps: where ``advance_parallel`` closes a region, the team threads meet at a
+    spin barrier (:mod:`dem.spin_barrier`), two per step —
+
+    1. after the kick-drift of its disks every thread combines the
+       chunks' skin accumulators (``dmc``) itself; if a list must be rebuilt, all of them
+       leave the region, ``advance_team`` rebuilds it (serially, ``REBUILD_SRC``) and
+       reopens the region with that step's forces pending;
+    2. after the force phase of its disks (``pb[c]`` ...) each thread votes whether it saw
+       an error (``votes``, one row per barrier parity, so that a fast thread's next vote
+       cannot overwrite what a slow thread still reads); chunk 0 adds the chunks' ``lacc``.
+
+    Every decision to leave is taken from values no thread can change before all have
+    read them, so the threads always leave together.
+
+    Unlike ``advance_parallel`` (equal counts), a team thread kicks the disks whose forces
+    it computes (``pb[c] <= i < pb[c + 1]``): with both phases on the same disks, their
+    positions, velocities and forces stay in one core's cache instead of moving between
+    the cores twice per step. Per-disk updates and exact max/min combinations do not
+    depend on which thread makes them, so the results are still those of
+    ``advance_parallel``.
+    """
+    flat = " ".join(_PAR_ARGS.split())
+    # inside a thread ``c`` is its chunk: the combination loop gets its own index
+    skin_combine = skin_combine.replace("for c in range(nch):", "for b_ in range(nch):")
+    skin_combine = skin_combine.replace("dmc[c, ", "dmc[b_, ")
+    return _TEAM_TEMPLATE.format(
+        CTL_IT=CTL_IT, CTL_REBUILD=CTL_REBUILD, CTL_FAILED=CTL_FAILED,
+        extra=", bs" if bond_split else "",
+        targs=_PAR_ARGS.replace("\n", "\n               "),
+        args=_PAR_ARGS.replace("\n", "\n                 "),
+        pass_args=flat, bind=bind, n_skin=n_skin,
+        terrain_motion=_indent(terrain_motion, 8),
+        chunk_init=_indent(chunk_init, 12),
+        reduce_first=_indent(reduce_first.replace("c * n // nch", "pb[c]").replace(
+            "(c + 1) * n // nch", "pb[c + 1]"), 12),
+        kick_drift=_indent(kick_drift, 16), chunk_store=_indent(chunk_store, 12),
+        skin_combine=_indent(skin_combine, 12), decide=_indent(_TEAM_DECIDE, 12),
+        step_begin=(_indent("if c == 0:\n" + _indent(step_begin, 4), 8)
+                    if step_begin.strip() else ""),
+        force_phase=_indent(force_phase, 8),
+        bond_split=bond_split, bond_split_d=_indent(bond_split, 12),
+        skin_combine_d=_indent(skin_combine, 8), rebuild=_indent(rebuild, 8),
+        reduce_last=_indent(reduce_last, 8),
+        rot_kick="            w[i] += half * tq[i] * inv_I[i]\n" if rotates else "")
+
+
 def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     """Return the kernel module source for ``effects`` and its layout.
 
@@ -515,6 +705,7 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
 import numpy as np
 from numba import njit, prange
 from dem.neighbours import build_pair_list, build_wall_list, split_cost, transfer_history
+from dem.spin_barrier import barrier, rendezvous
 {imports}
 ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE, ST_WALL_REBUILDS = range(7)
 STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2
@@ -629,6 +820,17 @@ def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_
     tux, tuy = terrain_offset(t, shake)
 {_indent(_elastic_pairs(effects, scene), 4)}{_indent(_elastic_walls(effects, scene), 4)}{_slot(effects, scene, "elastic_bonds", 4)}    return e
 '''
+    if _team_eligible(step_begin, post):
+        team = _team_source(
+            bind=bind, terrain_motion=terrain_motion, chunk_init=chunk_init,
+            reduce_first=reduce_first, reduce_last=reduce_last,
+            kick_drift=kick_drift.format(**chunk_names), chunk_store=chunk_store,
+            skin_combine=skin_combine, rebuild=rebuild, step_begin=step_begin,
+            force_phase="".join(_indent(part, 0) for part in (par_disks, par_pairs, par_bonds,
+                                                               written)),
+            bond_split=bond_split, n_skin=len(SKIN_ACC), rotates=rotates)
+        cut = src.index("@njit(cache=True)\ndef elastic_energy")
+        src = src[:cut] + team + src[cut:]
     a = src.index("def advance_parallel(")
     b = src.index("@njit(cache=True)\ndef elastic_energy")
     src = src[:a] + _unsigned_disk_loops(src[a:b]) + src[b:]
