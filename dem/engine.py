@@ -176,6 +176,9 @@ class Engine:
 
         bonds = scene.bonds
         if bonds is not None:
+            if bonds.n and int(bonds.j.max()) >= n:
+                raise ValueError(f"bonds: a bond joins disk j = {int(bonds.j.max())}; valid "
+                                 f"range [0, {n - 1}] for this scene's {n} disks")
             self.bnd_i, self.bnd_j = bonds.i, bonds.j
             self.bprm = kernel_table(bonds.prm)
             st["bst"] = np.zeros((bonds.n, len(BST)))

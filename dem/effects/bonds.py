@@ -94,6 +94,29 @@ class BondSet:
     prm: np.ndarray
     broken0: np.ndarray
 
+    def __post_init__(self) -> None:
+        # the 2-thread kernels give each thread the bonds of its disks by a binary search
+        # of ``i`` (dem.kernel, ``bs = np.searchsorted(bnd_i, pb)``): the order is required
+        i, j = np.asarray(self.i), np.asarray(self.j)
+        if i.ndim != 1 or i.shape != j.shape:
+            raise ValueError(f"bonds: i and j must be 1-D of one length; got shapes "
+                             f"{i.shape} and {j.shape}")
+        if i.size and (i.min() < 0 or np.any(i >= j)):
+            k = int(np.flatnonzero((i < 0) | (i >= j))[0])
+            raise ValueError(f"bonds: bond {k} joins i = {int(i[k])} and j = {int(j[k])}; "
+                             "valid: 0 <= i < j")
+        if i.size > 1:
+            bad = (i[1:] < i[:-1]) | ((i[1:] == i[:-1]) & (j[1:] <= j[:-1]))
+            if bad.any():
+                k = int(np.flatnonzero(bad)[0]) + 1
+                raise ValueError(
+                    f"bonds: bond {k} ({int(i[k])}, {int(j[k])}) follows "
+                    f"({int(i[k - 1])}, {int(j[k - 1])}); bonds must be sorted by (i, j) "
+                    "without repeats (np.lexsort((j, i)) gives the order)")
+        if self.prm.shape[0] != i.size or self.broken0.shape != i.shape:
+            raise ValueError(f"bonds: prm has {self.prm.shape[0]} rows and broken0 "
+                             f"{self.broken0.shape[0]} entries for {i.size} bonds")
+
     @property
     def n(self) -> int:
         return int(self.i.shape[0])

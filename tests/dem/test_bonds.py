@@ -160,3 +160,22 @@ def test_restart_with_bonds_is_bit_identical(tmp_path):
     res = dem.run(scene, out=d, progress=False, resume=True)
     for k, v in ref.series.items():
         assert np.array_equal(v, res.series[k]), k
+
+
+def test_bond_set_refuses_unsorted_or_malformed_pairs():
+    from dem.effects.bonds import BPRM, BondSet
+
+    def make(i, j):
+        i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+        return BondSet(i=i, j=j, prm=np.zeros((i.size, len(BPRM))),
+                       broken0=np.zeros(i.size, bool))
+
+    assert make([0, 0, 1], [1, 2, 2]).n == 3
+    with pytest.raises(ValueError, match=r"bond 1 \(0, 1\) follows \(1, 2\).*sorted by \(i, j\)"):
+        make([1, 0], [2, 1])
+    with pytest.raises(ValueError, match="without repeats"):
+        make([0, 0], [1, 1])
+    with pytest.raises(ValueError, match=r"bond 0 joins i = 2 and j = 1; valid: 0 <= i < j"):
+        make([2], [1])
+    with pytest.raises(ValueError, match="1-D of one length"):
+        make([0, 1], [1])

@@ -1,0 +1,92 @@
+"""What one synchronisation of the 2-thread kernels costs on this machine.
+
+* a Numba ``prange`` region over the threads with (almost) empty bodies, passing 1 and
+  40 arrays (the regions kernel, ``advance_parallel``, opens two per step and passes ~45);
+* one spin barrier of :mod:`dem.spin_barrier` inside one open region (the team kernel,
+  ``advance_team``, meets at two per step).
+
+Usage::
+
+    python benchmarks/bench_sync.py [--threads 2] [--reps 200000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from dem.spin_barrier import BAR_SIZE, barrier, rendezvous
+
+_NAMES = [f"a{k}" for k in range(40)]
+_SRC = f"""
+@njit(parallel=True)
+def regions40({", ".join(_NAMES)}, reps, nth):
+    for _ in range(reps):
+        for c in prange(nth):
+{chr(10).join(f"            {nm}[c] += 1.0" for nm in _NAMES)}
+"""
+_ns: dict = {"njit": njit, "prange": prange}
+exec(_SRC, _ns)  # one function with 40 array arguments, written out
+regions40 = _ns["regions40"]
+
+
+@njit(parallel=True)
+def regions1(a, reps, nth):
+    for _ in range(reps):
+        for c in prange(nth):
+            a[c] += 1.0
+
+
+@njit
+def _team_body(c, nth, bar, a, reps):
+    if not rendezvous(bar, nth, True):
+        a[c] = -1.0
+        return
+    gen = 0
+    for _ in range(reps):
+        a[c] += 1.0
+        gen = barrier(bar, nth, gen)
+
+
+@njit(parallel=True)
+def team(a, reps, bar, nth):
+    for c in prange(nth):
+        _team_body(c, nth, bar, a, reps)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--reps", type=int, default=200_000)
+    a = ap.parse_args()
+    nth, reps = a.threads, a.reps
+    numba.set_num_threads(nth)
+    arrs = [np.zeros(nth) for _ in _NAMES]
+    bar = np.zeros(BAR_SIZE, dtype=np.int64)
+    regions1(arrs[0], 10, nth)
+    regions40(*arrs, 10, nth)
+    team(arrs[0], 10, bar, nth)
+    res: dict[str, float] = {}
+    for _ in range(3):
+        for name, fn in (("region, 1 array", lambda: regions1(arrs[0], reps, nth)),
+                         ("region, 40 arrays", lambda: regions40(*arrs, reps, nth)),
+                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth))):
+            bar[:] = 0
+            t0 = time.perf_counter()
+            fn()
+            dt = (time.perf_counter() - t0) / reps
+            res[name] = min(res.get(name, np.inf), dt)
+    if arrs[0][0] < 0:
+        raise SystemExit("the team threads did not run concurrently")
+    print(f"{nth} threads, {reps} repetitions, best of 3 "
+          f"(threading layer {numba.threading_layer()}):")
+    for name, dt in res.items():
+        print(f"  {name:18s} {dt * 1e6:6.2f} us")
+
+
+if __name__ == "__main__":
+    main()
