@@ -3,11 +3,13 @@
 * a Numba ``prange`` region over the threads with (almost) empty bodies, passing 1 and
   40 arrays (the regions kernel, ``advance_parallel``, opens two per step and passes ~45);
 * one spin barrier of :mod:`dem.spin_barrier` inside one open region (the team kernel,
-  ``advance_team``, meets at two per step).
+  ``advance_team``, meets at two per step);
+* the work the chunked kernel adds: bench_kink (``--n`` disks) stepped by the serial
+  kernel and by the regions kernel with two chunks run on *one* thread.
 
 Usage::
 
-    python benchmarks/bench_sync.py [--threads 2] [--reps 200000]
+    python benchmarks/bench_sync.py [--threads 2] [--reps 200000] [--n 1000]
 """
 
 from __future__ import annotations
@@ -58,10 +60,35 @@ def team(a, reps, bar, nth):
         _team_body(c, nth, bar, a, reps)
 
 
+def chunk_overhead(n: int, steps: int = 4000, repeats: int = 5) -> tuple[float, float]:
+    """Seconds per step of bench_kink (``n`` disks): serial kernel, and two chunks of the
+    regions kernel run on one thread (the work of a 2-thread step without the threads)."""
+    import dem
+
+    scene = dem.load_scene("bench_kink", n_particles=n, n_steps=steps)
+    ser = dem.Engine(scene)
+    par = dem.Engine(scene, threads=2, sync="regions")
+    real = numba.set_num_threads
+    best = [np.inf, np.inf]
+    try:
+        numba.set_num_threads = lambda k: real(1)  # the engine asks for 2: give it 1
+        for eng in (ser, par):
+            eng.advance(20)
+        for _ in range(repeats):
+            for q, eng in enumerate((ser, par)):
+                t0 = time.perf_counter()
+                eng.advance(steps)
+                best[q] = min(best[q], (time.perf_counter() - t0) / steps)
+    finally:
+        numba.set_num_threads = real
+    return best[0], best[1]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--reps", type=int, default=200_000)
+    ap.add_argument("--n", type=int, default=1000, help="disks for the chunk-overhead part")
     a = ap.parse_args()
     nth, reps = a.threads, a.reps
     numba.set_num_threads(nth)
@@ -86,6 +113,10 @@ def main() -> None:
           f"(threading layer {numba.threading_layer()}):")
     for name, dt in res.items():
         print(f"  {name:18s} {dt * 1e6:6.2f} us")
+    ser, chunked = chunk_overhead(a.n)
+    numba.set_num_threads(nth)
+    print(f"bench_kink, N ~ {a.n}: serial step {ser * 1e6:.2f} us, two chunks on one thread "
+          f"{chunked * 1e6:.2f} us ({chunked / ser:.3f}x)")
 
 
 if __name__ == "__main__":
