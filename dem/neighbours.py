@@ -278,16 +278,20 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
     return out
 
 
-#: relative cost of a list entry in contact and of one out of contact (and of a disk), the
-#: ratio measured on bench_kink (N = 1e4): ~22 ns per contact, ~2 ns per entry not touching
+#: relative cost of a list entry in contact and of one out of contact, the ratio measured
+#: on bench_kink (N = 1e4): ~22 ns per contact, ~2 ns per entry not touching
 COST_CONTACT, COST_ENTRY = 10.0, 1.0
+#: relative cost of a disk's own force work (reset, body forces, loop set-up): with 1.0 the
+#: force phases of the two team chunks at N = 1,080 took 9.7 and 10.8 µs per step (the
+#: chunk with more disks the slower), with 4.0 9.6 and 9.8 µs (docs/scaling.md)
+COST_DISK = 4.0
 
 
 @njit(cache=True)
 def split_cost(start, nbr, x, y, r, nch, wstart):
     """Chunk boundaries ``b`` (length ``nch + 1``) over disks, chunk ``c`` holding
     ``b[c] <= i < b[c + 1]``, balanced by estimated cost: each disk
-    costs ``COST_ENTRY`` plus, per pair-list entry, ``COST_CONTACT`` when the pair overlaps
+    costs ``COST_DISK`` plus, per pair-list entry, ``COST_CONTACT`` when the pair overlaps
     now and ``COST_ENTRY`` otherwise (contacts dominate the pair loop), plus
     ``COST_CONTACT`` per wall-list entry (``wstart``, the wall list's CSR starts: at
     N = 1e3 the disks on the terrain are a large share of the work).
@@ -305,7 +309,7 @@ def split_cost(start, nbr, x, y, r, nch, wstart):
     cum = np.empty(n + 1)
     cum[0] = 0.0
     for i in range(n):
-        c = COST_ENTRY + COST_CONTACT * (wstart[i + 1] - wstart[i])
+        c = COST_DISK + COST_CONTACT * (wstart[i + 1] - wstart[i])
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
             dx = x[i] - x[j]

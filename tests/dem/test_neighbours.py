@@ -215,7 +215,7 @@ def test_pair_check_ignores_a_common_drift():
 
 def test_split_cost_counts_wall_contacts():
     """Chunks are balanced by estimated cost; disks touching the terrain cost more."""
-    from dem.neighbours import COST_CONTACT, COST_ENTRY, split_cost
+    from dem.neighbours import COST_CONTACT, COST_DISK, split_cost
 
     n = 10
     x = np.arange(n, dtype=float) * 10.0  # far apart: no pairs
@@ -224,10 +224,11 @@ def test_split_cost_counts_wall_contacts():
     r = np.ones(n)
     no_walls = np.zeros(n + 1, dtype=np.int64)
     assert split_cost(start, nbr, x, np.zeros(n), r, 2, no_walls).tolist() == [0, 5, 10]
-    # disks 0-2 each on one segment: they weigh COST_ENTRY + COST_CONTACT
+    # disks 0-2 each on one segment: they weigh COST_DISK + COST_CONTACT
     wstart = np.concatenate([[0], np.minimum(np.arange(1, n + 1), 3)]).astype(np.int64)
     b = split_cost(start, nbr, x, np.zeros(n), r, 2, wstart)
-    total = n * COST_ENTRY + 3 * COST_CONTACT
-    cum = np.cumsum([COST_ENTRY + (COST_CONTACT if i < 3 else 0.0) for i in range(n)])
+    total = n * COST_DISK + 3 * COST_CONTACT
+    cum = np.cumsum([COST_DISK + (COST_CONTACT if i < 3 else 0.0) for i in range(n)])
     assert b[0] == 0 and b[2] == n
     assert cum[b[1] - 1] >= total / 2 > (cum[b[1] - 2] if b[1] > 1 else 0.0)
+    assert b[1] < 5  # the terrain disks pull the split toward them
