@@ -5,8 +5,9 @@ contacts with tangential history, walls), measured in one run on this machine:
 
 * particle-steps/s of the warm kernel (``Engine.advance``), 1 and 2 threads, for
   N ≈ 1e3, 1e4, 1e5 (best of ``--repeats``, interleaved), and the speed-up; 2 threads
-  with the default synchronisation (``sync = "auto"``: the spin-barrier team kernel)
-  and with two Numba parallel regions per step (``sync = "regions"``);
+  with the spin-barrier team kernel (``sync = "team"``) and with two Numba parallel
+  regions per step (``sync = "regions"``), and which one ``sync = "auto"`` picks;
+* the machine's own 2-thread ceiling (``machine_ceiling.py``), in the same run;
 * cold start (a fresh process with an empty kernel cache: code generation + Numba
   compilation + the first steps) vs warm start (a second fresh process reusing the
   cache, ``cache=True``);
@@ -29,6 +30,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+from machine_ceiling import parallel_ceiling
 
 STEPS = {1000: 4000, 10000: 1000, 100000: 150}
 
@@ -67,9 +70,11 @@ def throughput(sizes: list[int], repeats: int) -> list[dict]:
     for n in sizes:
         steps = STEPS.get(n, max(100, int(4e6 / n)))
         scene = dem.load_scene("bench_kink", n_particles=n, n_steps=steps)
-        # 2 threads: the default synchronisation (spin-barrier team) and Numba regions
-        engines = {1: dem.Engine(scene, threads=1), 2: dem.Engine(scene, threads=2),
+        # 2 threads: the spin-barrier team kernel and two Numba regions per step; the
+        # default (sync = "auto") picks one of them by size
+        engines = {1: dem.Engine(scene, threads=1), 2: dem.Engine(scene, threads=2, sync="team"),
                    "2r": dem.Engine(scene, threads=2, sync="regions")}
+        auto = dem.Engine(scene, threads=2).sync
         for eng in engines.values():
             eng.advance(20)  # compile / warm up
         best = dict.fromkeys(engines, 0.0)
@@ -79,7 +84,7 @@ def throughput(sizes: list[int], repeats: int) -> list[dict]:
                 eng.advance(steps)
                 best[th] = max(best[th], scene.n_particles * steps / (time.perf_counter() - t0))
         rows.append({"n": scene.n_particles, "steps": steps, "ps_1": best[1], "ps_2": best[2],
-                     "speedup": best[2] / best[1], "sync_2": engines[2].sync,
+                     "speedup": best[2] / best[1], "sync_2": engines[2].sync, "auto": auto,
                      "ps_2_regions": best["2r"], "speedup_regions": best["2r"] / best[1]})
     return rows
 
@@ -123,11 +128,14 @@ def main() -> None:
     print(f"machine: {_cpu()}, {os.cpu_count()} cores; threading layer "
           f"{os.environ.get('NUMBA_THREADING_LAYER', 'omp (rockboost default)')}")
     rows = throughput(a.sizes, a.repeats)
-    print(f"{'N':>8} {'steps':>6} {'1 thread ps/s':>14} {'2 threads ps/s':>15} {'speed-up':>9}"
-          f" {'(sync)':>8} {'2 thr. regions':>15} {'speed-up':>9}")
+    ceiling = parallel_ceiling()
+    print(f"2-thread ceiling of this machine now (independent compute loops, "
+          f"benchmarks/machine_ceiling.py): {ceiling:.2f}")
+    print(f"{'N':>8} {'steps':>6} {'1 thread ps/s':>14} {'2 thr. team':>12} {'speed-up':>9}"
+          f" {'2 thr. regions':>15} {'speed-up':>9} {'auto':>8}")
     for r in rows:
-        print(f"{r['n']:8d} {r['steps']:6d} {r['ps_1']:14.3e} {r['ps_2']:15.3e} {r['speedup']:9.2f}"
-              f" {r['sync_2']:>8} {r['ps_2_regions']:15.3e} {r['speedup_regions']:9.2f}")
+        print(f"{r['n']:8d} {r['steps']:6d} {r['ps_1']:14.3e} {r['ps_2']:12.3e} {r['speedup']:9.2f}"
+              f" {r['ps_2_regions']:15.3e} {r['speedup_regions']:9.2f} {r['auto']:>8}")
     st = start_times()
     print(f"start (fresh process, N = 1e3, 10 steps): cold {st['cold_s']:.1f} s (empty "
           f"kernel cache: generate + compile), warm {st['warm_s']:.1f} s (cached)")
@@ -137,7 +145,8 @@ def main() -> None:
           f"{mem['data_bytes_per_particle']:.0f} B per particle in its state arrays")
     if a.json:
         with open(a.json, "w") as fh:
-            json.dump({"throughput": rows, "start": st, "memory": mem, "cpu": _cpu()}, fh,
+            json.dump({"throughput": rows, "start": st, "memory": mem, "cpu": _cpu(),
+                       "ceiling_2_threads": ceiling}, fh,
                       indent=2)
 
 

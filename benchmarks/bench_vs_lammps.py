@@ -94,6 +94,8 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(worker(args.n, args.steps[0], args.threads, args.cold)))
         return 0
 
+    from machine_ceiling import parallel_ceiling
+
     import dem
     from dem.lammps.compare import machine
     from dem.lammps.export import export_scene
@@ -136,7 +138,10 @@ def main(argv: list[str] | None = None) -> int:
         n0 = args.sizes[0]
         cold = _spawn(n0, 1, 1, cold=True, cache=cache)
         warm = _spawn(n0, 1, 1, cold=True, cache=cache)
+    ceiling = parallel_ceiling()
     print()
+    print(f"2-thread ceiling of this machine at the end of the run (independent compute "
+          f"loops, benchmarks/machine_ceiling.py): {ceiling:.2f}")
     print("| N | steps | cores | LAMMPS (particle-steps/s) | rockboost | rockboost/LAMMPS |")
     print("|---|---|---|---|---|---|")
     for r in rows:
@@ -151,7 +156,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{warm['import_load_s']:.2f} s")
     if args.json:
         Path(args.json).write_text(json.dumps({"machine": mach, "rows": rows,
-                                               "cold": cold, "cached": warm}, indent=2))
+                                               "cold": cold, "cached": warm,
+                                               "ceiling_2_threads": ceiling}, indent=2))
     return 0
 
 

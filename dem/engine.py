@@ -95,6 +95,8 @@ class Engine:
 
     #: how threads synchronise (``sync``): see :class:`Engine`
     SYNC_MODES = ("auto", "team", "regions")
+    #: ``sync = "auto"`` uses the team kernel up to this many disks
+    TEAM_AUTO_MAX_DISKS = 5000
 
     def __init__(self, scene: Scene, threads: int = 1, sync: str = "auto"):
         """
@@ -112,8 +114,11 @@ class Engine:
             order, so bit-identical results, with less overhead per step — it needs
             ``threads`` cores free (spinning threads on a shared core are slow) and a
             scene without a post slot (local damping, stress proxy). ``"auto"`` picks
-            ``"team"`` when the kernel has it and the process may use at least
-            ``threads`` cores, else ``"regions"``. When the team threads do not meet (they
+            ``"team"`` when the kernel has it, the scene has at most
+            :attr:`TEAM_AUTO_MAX_DISKS` disks and the process may use at least
+            ``threads`` cores, else ``"regions"`` (with more disks a step is long
+            enough that two region starts cost ~2 %, and the regions kernel was as fast
+            or faster: ``docs/scaling.md``). When the team threads do not meet (they
             are not running concurrently) the engine warns and falls back to
             ``"regions"`` for the rest of the run.
         """
@@ -198,7 +203,8 @@ class Engine:
         #: the synchronisation in use ("serial" with one thread)
         self.sync = ("serial" if threads == 1 else
                      "team" if has_team and (sync == "team" or (
-                         sync == "auto" and _cores_available() >= threads)) else "regions")
+                         sync == "auto" and n <= self.TEAM_AUTO_MAX_DISKS
+                         and _cores_available() >= threads)) else "regions")
         if self.sync == "team":
             from dem.kernel import CTL_SIZE
             from dem.spin_barrier import BAR_SIZE
