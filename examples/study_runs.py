@@ -226,7 +226,9 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
                 row[f"{g} v before -> after (m/s)"] = f"{_g(sb.get('v_before'))} -> {_g(sb.get('v_after'))}"
                 row[f"{g} phi_v"] = _g(sb.get("phi_v"))
                 row[f"{g} phi_E"] = _g(sb.get("phi_e"))
-        row.update({"balance residual": _g(o["residual"], 2), "wall (min)": _g(o["wall_s"] / 60, 3),
+        # a resumed run's wall time is that of its last part only
+        wall = _g(o["wall_s"] / 60, 3) + (" (last part, resumed)" if o.get("resumed") else "")
+        row.update({"balance residual": _g(o["residual"], 2), "wall (min)": wall,
                     "threads": str(o["threads"]), "commit": o["commit"]})
         rows.append(row)
     return rows
