@@ -1,11 +1,11 @@
 """Spin barriers for the team kernel (``dem.kernel``, ``advance_team``).
 
-A Numba ``prange`` region costs about 1.5–2.2 µs to start and join on two threads
-(measured on this project's 2-vCPU Xeon, ``docs/scaling.md``); the parallel kernel
-needs two per step, which at N ≈ 1e3 (a ~28 µs step) caps its 2-thread speed-up well
-below 1.7. The team kernel instead opens *one* region in which each thread runs many
-steps of its chunk and meets the others at a spin barrier (~0.35 µs) where the
-parallel kernel would end a region.
+A Numba ``prange`` region costs about 1.4–2.2 µs to start and join on two threads
+(``benchmarks/bench_sync.py`` on this project's 2-vCPU Xeon, ``docs/scaling.md``); the
+parallel kernel needs two per step, a large share of a ~25 µs step at N ≈ 1e3. The team
+kernel instead opens *one* region in which each thread runs many steps of its chunk,
+meeting the others at one spin barrier (~0.3 µs) per step and waiting on the progress
+counters of the chunks below it (:func:`atomic_load` on ``prog``) in between.
 
 The primitives are Numba intrinsics emitting LLVM atomics on elements of an ``int64``
 array (sequentially consistent read-modify-write, acquire loads), so the kernel that
