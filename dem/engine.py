@@ -109,11 +109,9 @@ class Engine:
         sync : {"auto", "team", "regions"}
             With ``threads > 1``: ``"regions"`` opens two Numba parallel regions per
             step (``advance_parallel``); ``"team"`` keeps one region open between
-            neighbour rebuilds, the threads meeting at one spin barrier per step
-            (``advance_team``, :mod:`dem.spin_barrier`): per disk the same arithmetic in
-            the same order, so bit-identical trajectories (the first floor contact's
-            momentum equal to rounding; an error stops the run at the next barrier),
-            with less overhead per step — it needs
+            neighbour rebuilds, the threads meeting at spin barriers
+            (``advance_team``, :mod:`dem.spin_barrier`): the same arithmetic in the same
+            order, so bit-identical results, with less overhead per step — it needs
             ``threads`` cores free (spinning threads on a shared core are slow) and a
             scene without a post slot (local damping, stress proxy). ``"auto"`` picks
             ``"team"`` when the kernel has it, the scene has at most

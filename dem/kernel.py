@@ -430,42 +430,8 @@ def _team_eligible(step_begin: str, post: str) -> bool:
 _TEAM_TEMPLATE = '''CTL_IT, CTL_REBUILD, CTL_FAILED = {CTL_IT}, {CTL_REBUILD}, {CTL_FAILED}
 
 
-@njit(cache=True, inline="always")
-def team_wait_below(prog, c, it):
-    """Wait until every chunk below ``c`` has finished the forces of step ``it - 1``."""
-    for b in range(c):
-        spins = 0
-        while atomic_load(prog, b) < it:
-            if spins < SPINS_BEFORE_YIELD:
-                cpu_relax()
-                spins += 1
-            else:
-                sched_yield()
-
-
 @njit(cache=True)
-def team_lag(it, step0, t0, dt, nch, tl, acc, status, pm):
-    """Chunk 0, once every chunk has finished the forces of step ``it - 1``: their run
-    accumulators into ``acc`` (chunk order), the steps done, and the first floor contact's
-    momentum if that step made it (the chunks' momenta after the kick of that step)."""
-    r0 = ((it - 1) & 1) * nch
-    for b in range(nch):
-        for q in range(acc.shape[0]):
-            acc[q] += tl[r0 + b, q]
-    status[ST_STEPS_DONE] = it
-    if status[ST_FIRST_FLOOR_STEP] == step0 + it:
-        fpx = 0.0
-        fpy = 0.0
-        for b in range(nch):
-            fpx += pm[(it - 1) & 1, b, 0]
-            fpy += pm[(it - 1) & 1, b, 1]
-        acc[ACC_first_floor_px] = fpx
-        acc[ACC_first_floor_py] = fpy
-        acc[ACC_first_floor_t] = t0 + it * dt
-
-
-@njit(cache=True)
-def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, sh, wr, prog, pm, tl{extra},
+def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, wr{extra},
                {targs}):
     """Steps ``it0`` ... of thread chunk ``c`` inside the team region (``advance_team``)."""
 {bind}    n = x.shape[0]
@@ -477,40 +443,33 @@ def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, sh, wr, prog, p
         return
     gen = 0
     it = it0
-    if not pending and it < n_steps:
-        step = step0 + it + 1
-        t = t0 + (it + 1) * dt
-        kick = half if it == 0 else dt
-{kick_block}
     while it < n_steps:
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
+        kick = half if it == 0 else dt
 {terrain_motion}        if pending:
             pending = False
         else:
-            # every chunk has kicked its disks to step it (and finished the forces of it - 1)
-            votes[gen & 1, c] = 1 if status[ST_CODE] != STATUS_OK else 0
-            gen = barrier(bar, nch, gen)
-            err = False
-            for b in range(nch):
-                if votes[(gen - 1) & 1, b] != 0:
-                    err = True
-            if c == 0 and it > it0:
-                team_lag(it, step0, t0, dt, nch, tl, acc, status, pm)
-            if err:
-                break
-{skin_combine}{decide}{step_begin}        lr_ = (it & 1) * nch + c
-        for q in range(tl.shape[1]):
-            tl[lr_, q] = 0.0
+{chunk_init}{reduce_first}            for i in range(pb[c], pb[c + 1]):
+{kick_drift}{chunk_store}            gen = barrier(bar, nch, gen)
+{skin_combine}{decide}{step_begin}        for q in range(lacc.shape[1]):
+            lacc[c, q] = 0.0
         hi_ = np.uint64(pb[c + 1])
         sp_hi_ = np.uint64(0)
-{force_phase}        atomic_add(prog, c, 1)
+{force_phase}        votes[gen & 1, c] = 1 if status[ST_CODE] != STATUS_OK else 0
+        gen = barrier(bar, nch, gen)
+        err = False
+        for b in range(nch):
+            if votes[(gen - 1) & 1, b] != 0:
+                err = True
+        if c == 0:
+            for b in range(nch):
+                for q in range(acc.shape[0]):
+                    acc[q] += lacc[b, q]
+            status[ST_STEPS_DONE] = it + 1
         it += 1
-        if it == n_steps:
+        if err:
             break
-        step = step0 + it + 1
-        kick = dt
-{kick_block_loop}
     if c == 0:
         ctl[CTL_IT] = it
         ctl[CTL_REBUILD] = 0
@@ -520,33 +479,26 @@ def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, sh, wr, prog, p
 def advance_team(bar, votes, ctl,
                  {args}):
     """``advance_parallel`` with one parallel region per neighbour rebuild instead of two
-    per step: the ``nch`` threads run the steps together (``team_chunk``). Requires ``nch``
-    concurrently running threads: when they do not meet on entry, it returns at once
-    with nothing changed and ``ctl[CTL_FAILED] = 1``."""
+    per step: the ``nch`` threads run the steps together, meeting at spin barriers
+    (``team_chunk``). Requires ``nch`` concurrently running threads: when they do not
+    meet on entry, it returns at once with nothing changed and ``ctl[CTL_FAILED] = 1``."""
 {bind}    n = x.shape[0]
     nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
-    dmc = np.zeros((2, nch, {n_skin}))
-    pm = np.zeros((2, nch, 2))
-    tl = np.zeros((2 * nch, acc.shape[0]))
-    prog = np.zeros(nch, dtype=np.int64)
+    dmc = np.zeros((nch, {n_skin}))
     pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
-    sh = spill_bounds(pb, nl_start, nl_j, bnd_i, bnd_j)
     wr = np.zeros((nch, 2), dtype=np.int64)
 {bond_split}    it = 0
     pending = False
     first = True
     ctl[CTL_FAILED] = 0
-    status[ST_STEPS_DONE] = 0
     while True:
         for q in range(bar.shape[0]):
             bar[q] = 0
-        for q in range(nch):
-            prog[q] = it
         ctl[CTL_REBUILD] = 0
         for c in prange(nch):
-            team_chunk(c, first, it, pending, bar, votes, ctl, dmc, pb, sh, wr, prog, pm, tl{extra},
+            team_chunk(c, first, it, pending, bar, votes, ctl, dmc, pb, wr{extra},
                        {pass_args})
         if ctl[CTL_FAILED] != 0:
             # leave by the loop: a ``return`` here was seen to still apply the half
@@ -560,12 +512,8 @@ def advance_team(bar, votes, ctl,
         t = t0 + (it + 1) * dt
 {skin_combine_d}{rebuild}        if rebuilt:
             pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
-            sh = spill_bounds(pb, nl_start, nl_j, bnd_i, bnd_j)
 {bond_split_d}        pending = True
     if ctl[CTL_FAILED] == 0:
-        if it == n_steps and n_steps > 0:
-            # the forces of the last step: every chunk has finished them (the region closed)
-            team_lag(it, step0, t0, dt, nch, tl, acc, status, pm)
 {reduce_last}        for i in range(n):
             vx[i] += half * fx[i] * inv_m[i]
             vy[i] += half * fy[i] * inv_m[i]
@@ -595,61 +543,33 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
                  n_skin: int, rotates: bool) -> str:
     """Source of ``advance_team`` and its per-thread body ``team_chunk``.
 
-    The region stays open over many steps, and each step needs one full barrier
-    (:mod:`dem.spin_barrier`) instead of the two region ends of ``advance_parallel``:
+    The same chunks, in the same order, as ``advance_parallel`` (so a run is
+    bit-identical to it for the same number of chunks), but the region stays open over
+    many steps: where ``advance_parallel`` closes a region, the team threads meet at a
+    spin barrier (:mod:`dem.spin_barrier`), two per step —
 
-    * chunk ``c`` computes the forces of its disks ``pb[c] <= i < pb[c + 1]`` (owner
-      computes, as in ``advance_parallel``), counts its progress (``prog[c]``), waits until
-      every chunk *below* it has done the same — their reactions spill onto its disks,
-      never the other way (a pair or bond ``(i, j > i)`` belongs to the chunk of ``i``) —
-      and kicks and drifts its disks to the next step at once; the chunks above may still
-      be computing forces, which read only their own and higher disks;
-    * then all meet: every thread combines the chunks' skin accumulators (``dmc``) itself
-      and, if a list must be rebuilt, all leave the region, ``advance_team`` rebuilds it
-      (serially, ``REBUILD_SRC``) and reopens the region with that step's forces pending;
-      each thread has voted before arriving whether it saw an error (``votes``).
+    1. after the kick-drift of its disks every thread combines the
+       chunks' skin accumulators (``dmc``) itself; if a list must be rebuilt, all of them
+       leave the region, ``advance_team`` rebuilds it (serially, ``REBUILD_SRC``) and
+       reopens the region with that step's forces pending;
+    2. after the force phase of its disks (``pb[c]`` ...) each thread votes whether it saw
+       an error (``votes``, one row per barrier parity, so that a fast thread's next vote
+       cannot overwrite what a slow thread still reads); chunk 0 adds the chunks' ``lacc``.
 
-    Buffers that a fast chunk could overwrite while a slow one still reads them are kept
-    per step parity (``dmc``, ``tl`` — the chunks' run accumulators, added into ``acc`` by
-    chunk 0 a step later, ``team_lag`` — and ``pm``, the chunks' momenta after each kick,
-    from which chunk 0 records the first floor contact's momentum). Every decision to
-    leave is taken from values no thread can change before all have read them, so the
-    threads always leave together.
+    Every decision to leave is taken from values no thread can change before all have
+    read them, so the threads always leave together.
 
-    Same arithmetic as ``advance_parallel``, in the same order, per disk: positions,
-    velocities, forces, contact and bond histories and accumulators are bit-identical
-    to it. Two things differ: the first floor contact's momentum is summed per chunk
-    (rounding), and an error stops the run at the next barrier, after the next kick
-    (a NaN found in a kick then stops it one step earlier than ``advance_parallel``).
+    Unlike ``advance_parallel`` (equal counts), a team thread kicks the disks whose forces
+    it computes (``pb[c] <= i < pb[c + 1]``): with both phases on the same disks, their
+    positions, velocities and forces stay in one core's cache instead of moving between
+    the cores twice per step. Per-disk updates and exact max/min combinations do not
+    depend on which thread makes them, so the results are still those of
+    ``advance_parallel``.
     """
     flat = " ".join(_PAR_ARGS.split())
-    # inside a thread ``c`` is its chunk: the combination loop gets its own index, and
-    # reads the buffers of this step's parity
+    # inside a thread ``c`` is its chunk: the combination loop gets its own index
     skin_combine = skin_combine.replace("for c in range(nch):", "for b_ in range(nch):")
-    team_combine = skin_combine.replace("dmc[c, ", "dmc[it & 1, b_, ")
-    driver_combine = skin_combine.replace("dmc[c, ", "dmc[it & 1, b_, ")
-    store = chunk_store.replace("dmc[c, ", "dmc[it & 1, c, ")
-    # only the chunks below spill onto chunk c's disks (and they have finished)
-    reduce_own = reduce_first.replace("c * n // nch", "pb[c]").replace(
-        "(c + 1) * n // nch", "pb[c + 1]").replace("for b in range(nch):", "for b in range(c):")
-    # the kick of a chunk's disks, their momentum after it (pm) and skin accumulators
-    # the kick of a chunk's disks, their momentum after it (pm) and skin accumulators:
-    # first the disks no chunk below reaches (above sh[c], the spill bound), then — once
-    # the chunks below have finished their forces — the reactions they spilled and the
-    # rest (each disk is kicked once, by the same arithmetic, whatever the order)
-    kick_loop = _indent(kick_drift, 4) + "    pmx_ += m[i] * vx[i]\n    pmy_ += m[i] * vy[i]\n"
-    kick = (_indent(chunk_init, 0) + "pmx_ = 0.0\npmy_ = 0.0\n"
-            + "mid_ = min(max(pb[c], sh[c] + 1), pb[c + 1])\n"
-            + "for i in range(mid_, pb[c + 1]):\n" + kick_loop
-            + "team_wait_below(prog, c, it)\n"
-            + _indent(reduce_own, 0)
-            + "for i in range(pb[c], mid_):\n" + kick_loop
-            + _indent(store, 0) + "pm[it & 1, c, 0] = pmx_\npm[it & 1, c, 1] = pmy_\n")
-    # the chunks' run accumulators go to their row of this step's parity; the floor
-    # contact's momentum is recorded by chunk 0 (team_lag), not by the detecting chunk
-    # (other chunks may have kicked their disks on by then)
-    forces = force_phase.replace("lacc[c, ", "tl[lr_, ").replace(
-        "record_floor_contact(m, vx, vy, acc, t)", "pass")
+    skin_combine = skin_combine.replace("dmc[c, ", "dmc[b_, ")
     return _TEAM_TEMPLATE.format(
         CTL_IT=CTL_IT, CTL_REBUILD=CTL_REBUILD, CTL_FAILED=CTL_FAILED,
         extra=", bs" if bond_split else "",
@@ -657,13 +577,16 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
         args=_PAR_ARGS.replace("\n", "\n                 "),
         pass_args=flat, bind=bind, n_skin=n_skin,
         terrain_motion=_indent(terrain_motion, 8),
-        kick_block=_indent(kick, 8), kick_block_loop=_indent(kick, 8),
-        skin_combine=_indent(team_combine, 12), decide=_indent(_TEAM_DECIDE, 12),
+        chunk_init=_indent(chunk_init, 12),
+        reduce_first=_indent(reduce_first.replace("c * n // nch", "pb[c]").replace(
+            "(c + 1) * n // nch", "pb[c + 1]"), 12),
+        kick_drift=_indent(kick_drift, 16), chunk_store=_indent(chunk_store, 12),
+        skin_combine=_indent(skin_combine, 12), decide=_indent(_TEAM_DECIDE, 12),
         step_begin=(_indent("if c == 0:\n" + _indent(step_begin, 4), 8)
                     if step_begin.strip() else ""),
-        force_phase=_indent(forces, 8),
+        force_phase=_indent(force_phase, 8),
         bond_split=bond_split, bond_split_d=_indent(bond_split, 12),
-        skin_combine_d=_indent(driver_combine, 8), rebuild=_indent(rebuild, 8),
+        skin_combine_d=_indent(skin_combine, 8), rebuild=_indent(rebuild, 8),
         reduce_last=_indent(reduce_last, 8),
         rot_kick="            w[i] += half * tq[i] * inv_I[i]\n" if rotates else "")
 
@@ -781,10 +704,8 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names)) or "(none)"}. Do not edit."""
 import numpy as np
 from numba import njit, prange
-from dem.neighbours import (build_pair_list, build_wall_list, spill_bounds, split_cost,
-                            transfer_history)
-from dem.spin_barrier import (SPINS_BEFORE_YIELD, atomic_add, atomic_load, barrier, cpu_relax,
-                               rendezvous, sched_yield)
+from dem.neighbours import build_pair_list, build_wall_list, split_cost, transfer_history
+from dem.spin_barrier import barrier, rendezvous
 {imports}
 ST_CODE, ST_STEP, ST_PART, ST_REBUILDS, ST_FIRST_FLOOR_STEP, ST_STEPS_DONE, ST_WALL_REBUILDS = range(7)
 STATUS_OK, STATUS_NAN, STATUS_OVERLAP = 0, 1, 2

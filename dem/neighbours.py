@@ -288,38 +288,6 @@ COST_DISK = 4.0
 
 
 @njit(cache=True)
-def spill_bounds(b, start, nbr, bnd_i, bnd_j):
-    """For chunks ``b`` (:func:`split_cost`), the highest disk below which every reaction
-    of chunks ``0 .. c - 1`` lands: ``out[c] = max j`` over the pair-list entries and
-    bonds ``(i, j)`` with ``i < b[c]`` (``b[c] - 1`` if none reach further). Disks of chunk
-    ``c`` above it receive nothing from the chunks below (the team kernel kicks them
-    without waiting for those chunks' forces). Rows of ``nbr`` are sorted (their last
-    entry is their highest ``j``); bonds are sorted by ``i``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> start = np.array([0, 2, 3, 3, 4, 4, 4]); nbr = np.array([1, 2, 2, 4])
-    >>> spill_bounds(np.array([0, 2, 6]), start, nbr, np.zeros(0, np.int64),
-    ...              np.zeros(0, np.int64)).tolist()
-    [-1, 2]
-    """
-    nch = b.shape[0] - 1
-    out = np.empty(nch, dtype=np.int64)
-    hi = -1
-    k = 0
-    for c in range(nch):
-        out[c] = max(hi, b[c] - 1)
-        for i in range(b[c], b[c + 1]):
-            if start[i + 1] > start[i]:
-                hi = max(hi, nbr[start[i + 1] - 1])
-        while k < bnd_i.shape[0] and bnd_i[k] < b[c + 1]:
-            hi = max(hi, bnd_j[k])
-            k += 1
-    return out
-
-
-@njit(cache=True)
 def split_cost(start, nbr, x, y, r, nch, wstart):
     """Chunk boundaries ``b`` (length ``nch + 1``) over disks, chunk ``c`` holding
     ``b[c] <= i < b[c + 1]``, balanced by estimated cost: each disk

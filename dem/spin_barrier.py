@@ -4,8 +4,8 @@ A Numba ``prange`` region costs about 1.4–2.2 µs to start and join on two thr
 (``benchmarks/bench_sync.py`` on this project's 2-vCPU Xeon, ``docs/scaling.md``); the
 parallel kernel needs two per step, a large share of a ~25 µs step at N ≈ 1e3. The team
 kernel instead opens *one* region in which each thread runs many steps of its chunk,
-meeting the others at one spin barrier (~0.3 µs) per step and waiting on the progress
-counters of the chunks below it (:func:`atomic_load` on ``prog``) in between.
+meeting the others at a spin barrier (~0.3 µs) where the parallel kernel would end a
+region (two per step).
 
 The primitives are Numba intrinsics emitting LLVM atomics on elements of an ``int64``
 array (sequentially consistent read-modify-write, acquire loads), so the kernel that

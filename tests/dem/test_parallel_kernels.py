@@ -1,11 +1,9 @@
 """The 2-thread kernels: Numba regions (``advance_parallel``) and the spin-barrier team
 (``advance_team``, :mod:`dem.spin_barrier`).
 
-The team kernel performs the same arithmetic per disk in the same order as the regions
-kernel, so the two must agree bit for bit across neighbour rebuilds, wall-list rebuilds
-and bond breaks — except the first floor contact's momentum, which the team sums per
-chunk (rounding) — and stop on the same error; both must agree with the serial kernel to
-rounding.
+The team kernel performs the same arithmetic in the same order as the regions kernel,
+so the two must agree bit for bit, across neighbour rebuilds, wall-list rebuilds, bond
+breaks and errors; both must agree with the serial kernel to rounding.
 """
 
 from __future__ import annotations
@@ -24,7 +22,6 @@ pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
 
 STATE = ("x", "y", "vx", "vy", "w", "fx", "fy", "tq", "acc", "status", "nl_xi", "wl_xi",
          "bst", "ref_c")
-FLOOR = ("first_floor_px", "first_floor_py")
 
 
 def _bonded_without_post():
@@ -45,17 +42,7 @@ def _run(scene, steps, threads=1, sync="auto", chunk=None):
 
 
 def _same(a, b):
-    """The state arrays that differ (the floor contact's momentum: beyond rounding)."""
-    out = [k for k in STATE if k != "acc"
-           and not np.array_equal(a.state[k], b.state[k], equal_nan=True)]
-    idx = a.layout.acc
-    floor = [idx[k] for k in FLOOR]
-    rest = np.setdiff1d(np.arange(a.state["acc"].size), floor)
-    if not (np.array_equal(a.state["acc"][rest], b.state["acc"][rest])
-            and np.allclose(a.state["acc"][floor], b.state["acc"][floor], rtol=1e-12,
-                            atol=0.0)):
-        out.append("acc")
-    return out
+    return [k for k in STATE if not np.array_equal(a.state[k], b.state[k], equal_nan=True)]
 
 
 @pytest.fixture(scope="module")
@@ -93,32 +80,32 @@ def test_team_with_bonds_breaking_is_bit_identical_to_regions():
     assert _same(team, regions) == []
 
 
-def test_team_stops_on_an_error(kink):
-    # a disk's velocity turns NaN between two calls: the next kick-drift flags it (one
-    # thread writes the status); the regions kernel stops after that step's forces, the
-    # team kernel at the barrier before them — with the same error, step and disk
-    done = {}
+def test_team_stops_at_the_same_step_on_an_error(kink):
+    # a disk's velocity turns NaN between two calls: the next step's kick-drift flags it
+    # (one thread writes the status, all leave after that step's forces)
+    engines = {}
     for sync in ("team", "regions"):
         eng = dem.Engine(kink, threads=2, sync=sync)
         assert eng.advance(100) == 100
         eng.state["vx"][kink.n_particles - 3] = np.nan
-        done[sync] = eng.advance(300)
-        assert eng.state["status"][:3].tolist() == [1, 101, kink.n_particles - 3]
-    assert done == {"team": 0, "regions": 1}
+        assert eng.advance(300) == 1
+        assert eng.state["status"][0] == 1 and eng.state["status"][2] == kink.n_particles - 3
+        engines[sync] = eng
+    a, b = engines["team"], engines["regions"]
+    assert [k for k in STATE if not np.array_equal(a.state[k], b.state[k], equal_nan=True)] == []
 
 
 def test_team_records_the_first_floor_contact(kink):
-    # the block reaches the floor: same step, same momentum to rounding
+    # the block reaches the floor (step 8462): same step, same momentum
     out = {}
     for sync in ("team", "regions"):
-        eng = _run(kink, 9000, threads=2, sync=sync, chunk=4000)  # floor: step 8462
+        eng = _run(kink, 9000, threads=2, sync=sync, chunk=4000)
         assert eng.state["status"][4] > 0
         out[sync] = eng
     a, b = out["team"], out["regions"]
     assert a.state["status"][4] == b.state["status"][4]
+    assert a.state["acc"][a.layout.acc["first_floor_px"]] != 0.0
     assert _same(a, b) == []
-    i = a.layout.acc["first_floor_px"]
-    assert a.state["acc"][i] != 0.0
 
 
 def test_team_falls_back_when_threads_do_not_meet(kink, monkeypatch):
