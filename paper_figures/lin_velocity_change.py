@@ -82,6 +82,9 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                     ax.plot(x, y, mk + ls, color=style.COLORS[k], mfc="w" if nj == 2 else None,
                             label=f"{part}, {nj} joint{'s' if nj > 1 else ''}")
             ax.axhline(0.0, color="k", lw=0.5)
+            # the strengths of all six configurations, whichever runs are present
+            smax = max(LIN_JOINT_STRENGTH_PA.values()) / 1e6
+            ax.set_xlim(-0.05 * smax, 1.05 * smax)
             ax.set_xlabel("joint tensile strength (MPa)")
             ax.set_ylabel(lab)
             style.panel_label(ax, "ab"[j])
