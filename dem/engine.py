@@ -418,7 +418,7 @@ class Engine:
 def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         checkpoint_every: int | None = None, resume: bool = False,
         formats: tuple[str, ...] = ("npz",), stop_after: int | None = None,
-        threads: int = 1) -> Result:
+        threads: int = 1, sync: str = "auto") -> Result:
     """Run a scene to its end and return the :class:`~dem.observe.Result`.
 
     Parameters
@@ -441,6 +441,8 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         Threads for the step (1 = serial kernel).  A run is bit-reproducible for a
         given thread count; different counts differ by rounding (force sums are
         reduced in another order).
+    sync : {"auto", "team", "regions"}
+        How 2+ threads synchronise (:class:`Engine`); the results do not depend on it.
 
     Examples
     --------
@@ -454,7 +456,7 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     from dem import io
 
     t_wall0 = time.perf_counter()
-    eng = Engine(scene, threads=threads)
+    eng = Engine(scene, threads=threads, sync=sync)
     t_build = time.perf_counter() - t_wall0
     outdir = Path(out) if out is not None else None
     if outdir is not None:
@@ -517,7 +519,7 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         "scene_name": scene.name, "scene_hash": scene.content_hash(),
         "effects": list(eng.effect_names), "seed": scene.run.seed,
         "n_particles": scene.n_particles, "dt": scene.dt, "dt_critical": crit,
-        "steps": eng.step, "threads": threads, "versions": versions(),
+        "steps": eng.step, "threads": threads, "sync": eng.sync, "versions": versions(),
         "kernel": eng.kernel_path,
         "timing": {"build_s": t_build, "run_s": wall, "steps_run": steps_run,
                    "particle_steps_per_s": (steps_run * scene.n_particles / wall

@@ -42,7 +42,19 @@ def _element_ptr(context, builder, aryty, ary_val, idx):
 
 @intrinsic
 def atomic_add(typingctx, arr, idx, val):
-    """``arr[idx] += val`` atomically (sequentially consistent); returns the old value."""
+    """``arr[idx] += val`` atomically (sequentially consistent); returns the old value.
+
+    Numba intrinsic: callable inside ``@njit`` code only.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from numba import njit
+    >>> bump = njit(lambda a: atomic_add(a, 0, 2))
+    >>> a = np.zeros(1, dtype=np.int64)
+    >>> int(bump(a)), int(a[0])
+    (0, 2)
+    """
     sig = types.int64(arr, types.intp, types.int64)
 
     def codegen(context, builder, signature, args):
@@ -55,7 +67,19 @@ def atomic_add(typingctx, arr, idx, val):
 
 @intrinsic
 def atomic_cas(typingctx, arr, idx, expected, new):
-    """Set ``arr[idx] = new`` if it equals ``expected`` (atomically); True on success."""
+    """Set ``arr[idx] = new`` if it equals ``expected`` (atomically); True on success.
+
+    Numba intrinsic: callable inside ``@njit`` code only.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from numba import njit
+    >>> cas = njit(lambda a, e, v: atomic_cas(a, 0, e, v))
+    >>> a = np.zeros(1, dtype=np.int64)
+    >>> bool(cas(a, 0, 5)), bool(cas(a, 0, 7)), int(a[0])
+    (True, False, 5)
+    """
     sig = types.boolean(arr, types.intp, types.int64, types.int64)
 
     def codegen(context, builder, signature, args):
@@ -69,7 +93,17 @@ def atomic_cas(typingctx, arr, idx, expected, new):
 
 @intrinsic
 def atomic_load(typingctx, arr, idx):
-    """``arr[idx]`` read with acquire ordering (never hoisted out of a spin loop)."""
+    """``arr[idx]`` read with acquire ordering (never hoisted out of a spin loop).
+
+    Numba intrinsic: callable inside ``@njit`` code only.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from numba import njit
+    >>> int(njit(lambda a: atomic_load(a, 1))(np.array([3, 4])))
+    4
+    """
     sig = types.int64(arr, types.intp)
 
     def codegen(context, builder, signature, args):
@@ -82,7 +116,15 @@ def atomic_load(typingctx, arr, idx):
 
 @intrinsic
 def cpu_relax(typingctx):
-    """The x86 ``pause`` hint inside a spin loop (nothing elsewhere)."""
+    """The x86 ``pause`` hint inside a spin loop (nothing elsewhere).
+
+    Numba intrinsic: callable inside ``@njit`` code only.
+
+    Examples
+    --------
+    >>> from numba import njit
+    >>> njit(lambda: cpu_relax())()
+    """
     sig = types.void()
 
     def codegen(context, builder, signature, args):
@@ -97,7 +139,16 @@ def cpu_relax(typingctx):
 
 @intrinsic
 def sched_yield(typingctx):
-    """POSIX ``sched_yield()``: let another runnable thread have this core."""
+    """POSIX ``sched_yield()``: let another runnable thread have this core.
+
+    Numba intrinsic: callable inside ``@njit`` code only; returns 0 on success.
+
+    Examples
+    --------
+    >>> from numba import njit
+    >>> int(njit(lambda: sched_yield())())
+    0
+    """
     sig = types.int32()
 
     def codegen(context, builder, signature, args):

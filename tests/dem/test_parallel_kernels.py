@@ -161,3 +161,10 @@ def test_spin_barrier_orders_the_threads():
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     # run in turn on one thread, the region is abandoned by both iterations
     assert out.tolist() == [-1, -1] and bar[2] == -1
+
+
+def test_run_passes_and_records_the_synchronisation():
+    scene = dem.load_scene("bench_kink", n_particles=100, n_steps=60)
+    r = dem.run(scene, progress=False, threads=2, sync="regions")
+    assert r.meta["threads"] == 2 and r.meta["sync"] == "regions"
+    assert dem.run(scene, progress=False).meta["sync"] == "serial"
