@@ -194,7 +194,11 @@ class Engine:
             st["bst"] = np.zeros((0, len(BST)))
         self.n_bonds = int(self.bnd_i.shape[0])
         self.state = st
-        has_team = hasattr(self.mod, "advance_team")
+        # the spin barriers yield by POSIX sched_yield (dem.spin_barrier)
+        if sync == "team" and threads > 1 and not hasattr(os, "sched_yield"):
+            raise ValueError("sync = 'team' needs a POSIX system (sched_yield); use sync = "
+                             "'regions' or 'auto'")
+        has_team = hasattr(self.mod, "advance_team") and hasattr(os, "sched_yield")
         if sync == "team" and threads > 1 and not has_team:
             raise ValueError(
                 f"sync = 'team' is not available for effects {sorted(self.effect_names)}: "

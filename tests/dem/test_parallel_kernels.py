@@ -168,3 +168,12 @@ def test_run_passes_and_records_the_synchronisation():
     r = dem.run(scene, progress=False, threads=2, sync="regions")
     assert r.meta["threads"] == 2 and r.meta["sync"] == "regions"
     assert dem.run(scene, progress=False).meta["sync"] == "serial"
+
+
+def test_no_team_without_sched_yield(kink, monkeypatch):
+    import os
+
+    monkeypatch.delattr(os, "sched_yield")
+    with pytest.raises(ValueError, match="needs a POSIX system"):
+        dem.Engine(kink, threads=2, sync="team")
+    assert dem.Engine(kink, threads=2).sync == "regions"
