@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 
 from dem.kernel import (
+    CTL_FAILED,
+    CTL_SIZE,
     ST_CODE,
     ST_FIRST_FLOOR_STEP,
     ST_PART,
@@ -36,6 +38,7 @@ from dem.kernel import (
 from dem.neighbours import build_pair_list, build_wall_list
 from dem.observe import Result, new_series
 from dem.scene import Scene
+from dem.spin_barrier import BAR_SIZE
 
 STATE_ARRAYS = (
     "x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "nl_start", "nl_j", "nl_xi",
@@ -210,9 +213,6 @@ class Engine:
                          sync == "auto" and n <= self.TEAM_AUTO_MAX_DISKS
                          and _cores_available() >= threads)) else "regions")
         if self.sync == "team":
-            from dem.kernel import CTL_SIZE
-            from dem.spin_barrier import BAR_SIZE
-
             self._team = (np.zeros(BAR_SIZE, dtype=np.int64),
                           np.zeros((2, threads), dtype=np.int64),
                           np.zeros(CTL_SIZE, dtype=np.int64))
@@ -254,8 +254,6 @@ class Engine:
 
             numba.set_num_threads(self.threads)
             if self.sync == "team":
-                from dem.kernel import CTL_FAILED
-
                 out = self.mod.advance_team(*self._team, *args, self.threads, *self._buf)
                 if self._team[2][CTL_FAILED]:
                     # nothing was changed: the threads did not run concurrently

@@ -86,8 +86,14 @@ PAR_REDUCE_PF = ("        for q in range(pfb.shape[2]):\n"
 #: bounding box of the d_i: a block that moves as a whole does not trigger a rebuild.
 #: Wall list: the terrain does not move with the block, so its check uses each disk's
 #: absolute displacement since the wall build plus the terrain's own.
-REBUILD_SRC = """        tdx, tdy = terrain_offset(t, shake)
-        if np.sqrt(dwmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim:
+#: when each list is stale (the accumulators of SKIN_ACC, ``tdx, tdy`` the terrain offset)
+WALL_STALE = "np.sqrt(dwmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim"
+PAIR_STALE = "np.sqrt(dmax) > lim"
+#: the next step's drift estimate when the pair list is kept
+DRIFT_CENTRE = "ref_c[0] = 0.5 * (bx0 + bx1)\nref_c[1] = 0.5 * (by0 + by1)\n"
+
+REBUILD_SRC = f"""        tdx, tdy = terrain_offset(t, shake)
+        if {WALL_STALE}:
             new_ws, new_wseg = build_wall_list(x - tdx, y - tdy, r, skin, seg)
             wl_xi = transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)
             wl_start = new_ws
@@ -98,7 +104,7 @@ REBUILD_SRC = """        tdx, tdy = terrain_offset(t, shake)
             ref_t[0] = tdx
             ref_t[1] = tdy
             status[ST_WALL_REBUILDS] += 1
-        if np.sqrt(dmax) > lim:
+        if {PAIR_STALE}:
             new_start, new_j = build_pair_list(x, y, r, skin)
             nl_xi = transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)
             nl_start = new_start
@@ -111,9 +117,7 @@ REBUILD_SRC = """        tdx, tdy = terrain_offset(t, shake)
             status[ST_REBUILDS] += 1
             rebuilt = True
         else:
-            ref_c[0] = 0.5 * (bx0 + bx1)
-            ref_c[1] = 0.5 * (by0 + by1)
-            rebuilt = False"""
+{textwrap.indent(DRIFT_CENTRE, " " * 12)}            rebuilt = False"""
 
 #: the skin checks' per-step accumulators (REBUILD_SRC): name -> (start value, how two
 #: chunks' values combine, the name inside a thread chunk)
@@ -401,7 +405,8 @@ def _particle_forces(effects: list[Any], scene: Any, lay: KernelLayout, moving: 
     return src
 
 
-#: arguments shared by ``advance_parallel``, ``advance_team`` and ``team_chunk``
+#: the arguments of ``advance_parallel``, also those of ``advance_team`` and ``team_chunk``
+#: after their own (one list, so that the three signatures cannot drift apart)
 _PAR_ARGS = (
     "n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I,\n"
     "mobile, pf, nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, wref_x, wref_y, ref_c, skin,\n"
@@ -463,10 +468,7 @@ def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, wr{extra},
             if votes[(gen - 1) & 1, b] != 0:
                 err = True
         if c == 0:
-            for b in range(nch):
-                for q in range(acc.shape[0]):
-                    acc[q] += lacc[b, q]
-            status[ST_STEPS_DONE] = it + 1
+{acc_reduce}            status[ST_STEPS_DONE] = it + 1
         it += 1
         if err:
             break
@@ -514,33 +516,29 @@ def advance_team(bar, votes, ctl,
             pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
 {bond_split_d}        pending = True
     if ctl[CTL_FAILED] == 0:
-{reduce_last}        for i in range(n):
-            vx[i] += half * fx[i] * inv_m[i]
-            vy[i] += half * fy[i] * inv_m[i]
-{rot_kick}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
+{reduce_last}{last_kick}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
 
 
 '''
 
 _TEAM_DECIDE = (
     "tdx, tdy = terrain_offset(t, shake)\n"
-    "if (np.sqrt(dwmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > lim\n"
-    "        or np.sqrt(dmax) > lim):\n"
+    f"if ({WALL_STALE}\n"
+    f"        or {PAIR_STALE}):\n"
     "    # a list must be rebuilt: all threads leave, advance_team rebuilds it\n"
     "    if c == 0:\n"
     "        ctl[CTL_IT] = it\n"
     "        ctl[CTL_REBUILD] = 1\n"
     "    return\n"
     "if c == 0:\n"
-    "    ref_c[0] = 0.5 * (bx0 + bx1)\n"
-    "    ref_c[1] = 0.5 * (by0 + by1)\n"
+    + textwrap.indent(DRIFT_CENTRE, "    ")
 )
 
 
 def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_first: str,
                  reduce_last: str, kick_drift: str, chunk_store: str, skin_combine: str,
                  rebuild: str, step_begin: str, force_phase: str, bond_split: str,
-                 n_skin: int, rotates: bool) -> str:
+                 n_skin: int, acc_reduce: str, last_kick: str) -> str:
     """Source of ``advance_team`` and its per-thread body ``team_chunk``.
 
     The same chunks, in the same order, as ``advance_parallel`` (so a run is
@@ -587,8 +585,8 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
         force_phase=_indent(force_phase, 8),
         bond_split=bond_split, bond_split_d=_indent(bond_split, 12),
         skin_combine_d=_indent(skin_combine, 8), rebuild=_indent(rebuild, 8),
-        reduce_last=_indent(reduce_last, 8),
-        rot_kick="            w[i] += half * tq[i] * inv_I[i]\n" if rotates else "")
+        reduce_last=_indent(reduce_last, 8), acc_reduce=_indent(acc_reduce, 12),
+        last_kick=_indent(last_kick, 8))
 
 
 def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
@@ -672,6 +670,15 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
         "if dd > {dwmax}:\n"
         "    {dwmax} = dd\n"
     )
+    # the half kick closing every advance, and the sum of the chunks' run accumulators
+    last_kick = ("for i in range(n):\n"
+                 "    vx[i] += half * fx[i] * inv_m[i]\n"
+                 "    vy[i] += half * fy[i] * inv_m[i]\n"
+                 + ("    w[i] += half * tq[i] * inv_I[i]\n" if rotates else ""))
+    acc_reduce = ("for b in range(nch):\n"
+                  "    for q in range(acc.shape[0]):\n"
+                  "        acc[q] += lacc[b, q]\n")
+    par_args = _PAR_ARGS.replace("\n", "\n                     ")
     serial_names = {k: k for k in SKIN_ACC}
     chunk_names = {k: v[2] for k, v in SKIN_ACC.items()}
     # their start values; in the parallel kernel each chunk's values go to its row of dmc
@@ -756,18 +763,11 @@ def advance(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, in
 {_indent(step_begin, 8)}{_indent(disk_loop, 8)}{_indent(pair, 8)}{_indent(bond, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
-    for i in range(n):
-        vx[i] += half * fx[i] * inv_m[i]
-        vy[i] += half * fy[i] * inv_m[i]
-{"        w[i] += half * tq[i] * inv_I[i]" + chr(10) if rotates else ""}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
+{_indent(last_kick, 4)}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
 
 
 @njit(cache=True, parallel=True)
-def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, inv_m, inv_I,
-                     mobile, pf, nl_start, nl_j, nl_xi, ref_x, ref_y, ref_t, wref_x, wref_y,
-                     ref_c, skin,
-                     seg, wl_start, wl_seg, wl_xi, acc, prm, status, shake, max_overlap_frac,
-                     bnd_i, bnd_j, bprm, bst, nch, fxb, fyb, tqb, pfb, lacc):
+def advance_parallel({par_args}):
     """``advance`` split into ``nch`` thread chunks (prange): disks, their pairs and their
     bonds by equal shares of the estimated cost (``split_cost``); reactions on another
     chunk's disks go to per-chunk buffers reduced in a fixed order, so a run is
@@ -799,16 +799,10 @@ def advance_parallel(n_steps, step0, t0, dt, x, y, vx, vy, w, fx, fy, tq, r, m, 
                 lacc[c, q] = 0.0
             hi_ = np.uint64(pb[c + 1])
             sp_hi_ = np.uint64(0)
-{_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{_indent(written, 12)}{reduce_here}        for b in range(nch):
-            for q in range(acc.shape[0]):
-                acc[q] += lacc[b, q]
-{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
+{_indent(par_disks, 12)}{_indent(par_pairs, 12)}{_indent(par_bonds, 12)}{_indent(written, 12)}{reduce_here}{_indent(acc_reduce, 8)}{_indent(post, 8)}        status[ST_STEPS_DONE] = it + 1
         if status[ST_CODE] != STATUS_OK:
             break
-{reduce_last}    for i in range(n):
-        vx[i] += half * fx[i] * inv_m[i]
-        vy[i] += half * fy[i] * inv_m[i]
-{"        w[i] += half * tq[i] * inv_I[i]" + chr(10) if rotates else ""}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
+{reduce_last}{_indent(last_kick, 4)}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
 
 
 @njit(cache=True)
@@ -828,7 +822,8 @@ def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_
             skin_combine=skin_combine, rebuild=rebuild, step_begin=step_begin,
             force_phase="".join(_indent(part, 0) for part in (par_disks, par_pairs, par_bonds,
                                                                written)),
-            bond_split=bond_split, n_skin=len(SKIN_ACC), rotates=rotates)
+            bond_split=bond_split, n_skin=len(SKIN_ACC), acc_reduce=acc_reduce,
+            last_kick=last_kick)
         cut = src.index("@njit(cache=True)\ndef elastic_energy")
         src = src[:cut] + team + src[cut:]
     a = src.index("def advance_parallel(")
