@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import math
 import subprocess
@@ -216,7 +217,7 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
         if family == "s3":
             lo, hi = o["front_speed_ci"]
             row["front speed (m/s)"] = f"{_g(o['front_speed'])} [{_g(lo)}, {_g(hi)}]"
-            vp = p_wave_of_packing(fam[tier], value)
+            vp = p_wave_of_packing(fam[tier])
             row["v_p (m/s)"] = _g(vp)
             row["front / v_p"] = _g(o["front_speed"] / vp, 2)
             row["damage by layer (1 = bottom front)"] = " ".join(_g(d, 2) for d in o["damage_layers"])
@@ -234,15 +235,20 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
     return rows
 
 
-def p_wave_of_packing(scene_name: str, config: str) -> float:
+@functools.cache
+def p_wave_of_packing(scene_name: str) -> float:
     """P-wave speed (m/s) of the S3 block's bonded packing, Zhao et al. 2018 Eqs. 2-3, with
     the inputs of the validation case (bond modulus, Poisson ratio, grain density) and the
-    2D packing's own porosity."""
+    2D packing's own porosity.
+
+    One value per scene: the packing is generated before the configuration's joints are
+    cut (``dem.scene``, generator ``bonded_block``), so every configuration has the same
+    disks and porosity; the scene is loaded once instead of once per table row."""
     import boost
     import dem
     from validation.cases.zhao2018_s3_dem import E_B, NU, RHO
 
-    scene = dem.load_scene(scene_name, config=config)
+    scene = dem.load_scene(scene_name)
     return float(boost.p_wave_speed(E_B, NU, scene.frames["block"]["porosity"], RHO))
 
 

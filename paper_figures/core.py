@@ -180,7 +180,7 @@ class RunLog:
         """Caption text: every run, whether cached, and the cache folder."""
         if self.injected:
             return "injected by the caller (make(..., data=...)); no DEM run."
-        lines = [f"{self.summary()}; cache {self.cache}"]
+        lines = [self.summary() + (f"; cache {self.cache}" if self.entries else "")]
         for label, cached, sec in self.entries:
             lines.append(f"  {label}: {'read from the cache' if cached else 'computed now'} "
                          f"(run wall time {sec:.1f} s)")
