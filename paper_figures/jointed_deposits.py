@@ -33,6 +33,21 @@ NAME = "jointed_deposits"
 N_LAYERS = 6
 
 
+def family(config: str) -> str:
+    """The configuration family of a name: "TJ" (Zhao 2018's three random joint sets),
+    "T" (intact and orthogonal joints) or "" (anything else).
+
+    Examples
+    --------
+    >>> family("TJ3"), family("T3"), family("custom")
+    ('TJ', 'T', '')
+    """
+    for prefix in ("TJ", "T"):
+        if config.startswith(prefix) and config[len(prefix):].isdigit():
+            return prefix
+    return ""
+
+
 def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
          data: Any = None) -> list[Path]:
     """Draw deposits per configuration and the per-layer damage; write PNG, PDF and caption.
@@ -68,8 +83,12 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     with style.figure_style():
         fig = style.figure(height=1.1 * nrow + 2.6)
         gs = fig.add_gridspec(nrow + 1, ncol, height_ratios=[1.0] * nrow + [2.2])
-        bx = fig.add_subplot(gs[nrow, :])
-        width = 0.8 / n
+        # one damage panel per family (T, TJ): at most six bars per layer, colours unique
+        fams = list(dict.fromkeys(family(cfg) for cfg, _ in items))
+        bxs = ({fams[0]: fig.add_subplot(gs[nrow, :])} if len(fams) == 1 else
+               {f: fig.add_subplot(gs[nrow, q % ncol]) for q, f in enumerate(fams[:ncol])})
+        for f in fams[ncol:]:  # more families than columns: share the last panel
+            bxs[f] = bxs[fams[ncol - 1]]
         summary = []
         for k, (cfg, r) in enumerate(items):
             ax = fig.add_subplot(gs[k // ncol, k % ncol])
@@ -93,15 +112,21 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
             broken = np.asarray(s["bond_broken"], bool)
             dmg = damage_by_subdomain(f.u, f.v, broken, r.bonds["i"], r.bonds["j"], f.length,
                                       f.height, n_layers=N_LAYERS)
-            bx.bar(np.arange(N_LAYERS) + (k - (n - 1) / 2) * width, dmg.damage, width,
-                   color=style.COLORS[k % len(style.COLORS)], label=cfg)
+            grp = [c for c, _ in items if bxs[family(c)] is bxs[family(cfg)]]
+            q, m_ = grp.index(cfg), len(grp)
+            width = 0.8 / m_
+            bxs[family(cfg)].bar(np.arange(N_LAYERS) + (q - (m_ - 1) / 2) * width, dmg.damage,
+                                 width, color=style.COLORS[q % len(style.COLORS)], label=cfg)
             summary.append(f"{cfg}: D per layer " + ", ".join(f"{d:.2f}" for d in dmg.damage))
-        bx.set_xticks(np.arange(N_LAYERS),
-                      ["1\nbottom front"] + [str(i + 1) for i in range(1, N_LAYERS - 1)] + [f"{N_LAYERS}\ntop rear"])
-        bx.set_xlabel("subdomain (diagonal layer of the initial block)")
-        bx.set_ylabel("damage ratio D (–)")
-        bx.set_ylim(0, 1)
-        bx.legend(loc="upper right", ncol=min(n, 6))
+        for bx in dict.fromkeys(bxs.values()):
+            bx.set_xticks(np.arange(N_LAYERS), ["1\nbottom front"]
+                          + [str(i + 1) for i in range(1, N_LAYERS - 1)] + [f"{N_LAYERS}\ntop rear"])
+            bx.set_xlabel("subdomain (diagonal layer of the initial block)")
+            bx.set_ylabel("damage ratio D (–)")
+            bx.set_ylim(0, 1)
+            bx.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6 if len(fams) == 1 else 3,
+                      frameon=False,
+                      fontsize=7)
         fig.suptitle("S3 jointed blocks at the 70° kink: final deposits (coloured by fragment) and damage "
                      "per subdomain", fontsize=8)
         paths = style.save(fig, out_dir, NAME)
@@ -113,7 +138,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "coloured by fragment (≥ 10 disks joined by intact bonds), debris grey. Bottom: damage "
                "ratio (broken/initial bonds, dimensionless) in six diagonal layers of the initial block "
                "from the bottom front (1) to the top rear (6), dem.analysis.damage_by_subdomain; joints "
-               "count as broken. " + "; ".join(summary) + "."),
+               "count as broken; one panel per family (T1–T6, TJ1–TJ6) when both are shown. " + "; ".join(summary) + "."),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))
     return paths
