@@ -222,8 +222,13 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
             row["front / v_p"] = _g(o["front_speed"] / vp, 2)
             row["damage by layer (1 = bottom front)"] = " ".join(_g(d, 2) for d in o["damage_layers"])
         if family == "s4":
-            for g in ("front", "rear"):
+            # T4-T6 have two joints and a middle sub-block; "-" where there is none
+            for g in ("front", "middle", "rear"):
                 sb = o["sub_blocks"].get(g, {})
+                if not sb:
+                    row.update({f"{g} v before -> after (m/s)": "-", f"{g} phi_v": "-",
+                                f"{g} phi_E": "-"})
+                    continue
                 row[f"{g} v before -> after (m/s)"] = f"{_g(sb.get('v_before'))} -> {_g(sb.get('v_after'))}"
                 row[f"{g} phi_v"] = _g(sb.get("phi_v"))
                 row[f"{g} phi_E"] = _g(sb.get("phi_e"))
