@@ -86,7 +86,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         # one damage panel per family (T, TJ): at most six bars per layer, colours unique
         fams = list(dict.fromkeys(family(cfg) for cfg, _ in items))
         bxs = ({fams[0]: fig.add_subplot(gs[nrow, :])} if len(fams) == 1 else
-               {f: fig.add_subplot(gs[nrow, q % ncol]) for q, f in enumerate(fams[:ncol])})
+               {f: fig.add_subplot(gs[nrow, q]) for q, f in enumerate(fams[:ncol])})
         for f in fams[ncol:]:  # more families than columns: share the last panel
             bxs[f] = bxs[fams[ncol - 1]]
         summary = []
@@ -124,9 +124,8 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
             bx.set_xlabel("subdomain (diagonal layer of the initial block)")
             bx.set_ylabel("damage ratio D (–)")
             bx.set_ylim(0, 1)
-            bx.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=6 if len(fams) == 1 else 3,
-                      frameon=False,
-                      fontsize=7)
+            bx.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0),
+                      ncol=6 if len(fams) == 1 else 3, frameon=False, fontsize=7)
         fig.suptitle("S3 jointed blocks at the 70° kink: final deposits (coloured by fragment) and damage "
                      "per subdomain", fontsize=8)
         paths = style.save(fig, out_dir, NAME)
