@@ -89,6 +89,14 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                {f: fig.add_subplot(gs[nrow, q]) for q, f in enumerate(fams[:ncol])})
         for f in fams[ncol:]:  # more families than columns: share the last panel
             bxs[f] = bxs[fams[ncol - 1]]
+        # one x range for all deposits, so that their runouts compare at a glance; it ends
+        # at the 99.9th percentile of all final positions (as in the deposits figure: one
+        # disk ejected far ahead would squeeze every panel), the disks beyond are counted
+        xs = np.concatenate([np.asarray(r.snapshots[-1]["x"], float) for _, r in items])
+        pad = 4.0 * max(float(np.max(r.snapshots[-1]["radius"])) for _, r in items)
+        x_lo = float(min(xs.min(), 0.0)) - pad
+        x_hi = float(np.percentile(xs, 99.9)) + pad
+        n_beyond = int(np.count_nonzero(xs > x_hi))
         summary = []
         for k, (cfg, r) in enumerate(items):
             ax = fig.add_subplot(gs[k // ncol, k % ncol])
@@ -100,7 +108,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
             x, y = np.asarray(s["x"], float), np.asarray(s["y"], float)
             # the deposit is ~100x longer than thick: dots, vertical axis stretched
             ax.scatter(x, y, s=3.0, c=colors, lw=0)
-            ax.set_xlim(float(np.min(x - rad)), float(np.max(x + rad)))
+            ax.set_xlim(x_lo, x_hi)
             ytop = float(np.percentile(y + rad, 99.5))
             ax.set_ylim(0.0, 1.3 * ytop)
             ax.grid(False)
@@ -131,7 +139,9 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         paths = style.save(fig, out_dir, NAME)
     paths.append(style.write_caption(
         out_dir, NAME, title="jointed-block deposits and per-subdomain damage [Zhao et al. 2018, Figs 5-6]",
-        shows=("Upper panels: final deposit of each joint configuration (x, y in m; the vertical axis is "
+        shows=("Upper panels: final deposit of each joint configuration (x, y in m; the same x range in every "
+               f"panel, ending at the 99.9th percentile of all final positions plus four radii, {n_beyond} "
+               f"disk{'' if n_beyond == 1 else 's'} of all runs beyond it; the vertical axis is "
                "stretched, not to scale, as the deposit is about 100 times longer than thick; disks drawn "
                "as dots, a few disks above the 99.5th height percentile are outside the frame), "
                "coloured by fragment (≥ 10 disks joined by intact bonds), debris grey. Bottom: damage "
