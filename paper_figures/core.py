@@ -156,9 +156,10 @@ class RunLog:
     cache: str = ""
     entries: list[tuple[str, bool, float]] = field(default_factory=list)
     injected: bool = False
-    #: runs read from a study folder (``--study``): (label, folder, wall s); runs the
-    #: study folder lacks and that were therefore left out of the figure: labels
-    study: list[tuple[str, str, float]] = field(default_factory=list)
+    #: runs read from a study folder (``--study``): (label, folder, wall s, resumed — the
+    #: wall time is then that of the run's last part); runs the study folder lacks and that
+    #: were therefore left out of the figure: labels
+    study: list[tuple[str, str, float, bool]] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
 
     def add(self, label: str, *, cached: bool, seconds: float) -> None:
@@ -184,9 +185,10 @@ class RunLog:
         for label, cached, sec in self.entries:
             lines.append(f"  {label}: {'read from the cache' if cached else 'computed now'} "
                          f"(run wall time {sec:.1f} s)")
-        for label, folder, sec in self.study:
+        for label, folder, sec, resumed in self.study:
+            part = ", last part of a resumed run" if resumed else ""
             lines.append(f"  {label}: read from the study folder {folder} (examples/study_runs.py; "
-                         f"run wall time {sec / 60:.1f} min)")
+                         f"run wall time {sec / 60:.1f} min{part})")
         for label in self.missing:
             lines.append(f"  {label}: not in the study folder, left out of this figure")
         return "\n".join(lines)

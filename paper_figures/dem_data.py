@@ -249,8 +249,9 @@ def _from_study(specs: list[Any], log: RunLog) -> tuple[dict[Any, Any], list[Any
         run = folder / value
         if (run / "result.npz").is_file() and (run / "observables.json").is_file():
             found[_key(spec)] = load_result(run / "result.npz")
-            wall = float(json.loads((run / "observables.json").read_text()).get("wall_s", 0.0))
-            log.study.append((spec.label(), str(STUDY_FOLDER[0]), wall))
+            obs = json.loads((run / "observables.json").read_text())
+            log.study.append((spec.label(), str(STUDY_FOLDER[0]), float(obs.get("wall_s", 0.0)),
+                              bool(obs.get("resumed", False))))
         else:
             log.missing.append(spec.label())
     return found, rest

@@ -62,11 +62,14 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     from validation.cases.lin2022_s4_dem import observe
 
     rows = []
+    t_after: dict[str, float] = {}
     for cfg, r in ordered(runs):
         nj = LIN_N_JOINTS.get(str(cfg), 1)
         # the validation case's definitions of the sub-blocks and of before/after
-        ch = observe(r, str(cfg))["changes"]
+        o = observe(r, str(cfg))
+        ch = o["changes"]
         rows.append((cfg, nj, LIN_JOINT_STRENGTH_PA.get(str(cfg), np.nan), ch))
+        t_after[str(cfg)] = float(o["t_after"])
     with style.figure_style():
         fig, axes = style.subplots(1, 2, height=2.8)
         for j, (attr, lab) in enumerate((("phi_v", "velocity change φ$_v$ (–)"),
@@ -101,7 +104,10 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "T3/T6); circles: one joint (T1-T3), squares: two joints (T4-T6). Sub-blocks from the "
                "initial block frame (one joint: halves; two joints: thirds); before = the last snapshot "
                "before any disk reaches the arc, after = the first snapshot with the front sub-block's "
-               "mass centre past the arc (validation.cases.lin2022_s4_dem.observe). " + txt + "."),
+               "mass centre past the arc (validation.cases.lin2022_s4_dem.observe). " + txt + ". "
+               "The after snapshot (s): " + ", ".join(f"{c} {t:.4g}" for c, t in t_after.items())
+               + "; the values depend on it where the block decelerates fast between snapshots "
+               "(docs/study/README.md)."),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))
     return paths
