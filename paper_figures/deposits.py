@@ -44,6 +44,34 @@ MIN_DISK_PT = 1.6  # disks drawn smaller than this (points) become dots of this 
 LABELS = {S1: "S1 granular (s1_kink)", S2: "S2 bonded (s2_zhao2017)"}
 
 
+def deposit_extent(snapshots: list[dict[str, Any]]) -> tuple[float, float, float, int]:
+    """Common frame (m) of the deposits ``snapshots``: x from behind the kink (x = 0) or the
+    rearmost disk to the 99.9th percentile of all positions, top at the 99.5th percentile of
+    the disks' tops, padded by four (two, at the top) of the largest radii; and the number
+    of disks beyond the far end.
+
+    The far end is a percentile because one disk ejected far ahead would squeeze every panel
+    (the figures count those disks in their captions), the top because a few disks left on a
+    steep slope would.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.r_[np.linspace(0.0, 1.0, 2000), 50.0]
+    >>> sn = {"x": x, "y": np.zeros(x.size), "radius": np.full(x.size, 0.01)}
+    >>> lo, hi, top, n = deposit_extent([sn])
+    >>> round(lo, 3), hi < 2.0, round(top, 3), n
+    (-0.04, True, 0.03, 1)
+    """
+    pad = 4.0 * max(float(np.max(sn["radius"])) for sn in snapshots)
+    xs = np.concatenate([np.asarray(sn["x"], float) for sn in snapshots])
+    ys = np.concatenate([np.asarray(sn["y"], float) + np.asarray(sn["radius"], float)
+                         for sn in snapshots])
+    x_end = float(np.percentile(xs, 99.9)) + pad
+    return (float(min(xs.min(), 0.0)) - pad, x_end, float(np.percentile(ys, 99.5)) + pad / 2,
+            int(np.count_nonzero(xs > x_end)))
+
+
 def fragment_labels(result: Any, snapshot: dict[str, Any]) -> np.ndarray | None:
     """Fragment id per disk (−1 debris) of a bonded snapshot, None without bonds.
 
@@ -115,17 +143,8 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     extent: dict[str, tuple[float, float, float]] = {}
     beyond: dict[str, int] = {}
     for scene, runs in groups.items():
-        last = [r.snapshots[-1] for r in runs.values()]
-        pad = 4.0 * max(float(np.max(sn["radius"])) for sn in last)
-        xs = np.concatenate([sn["x"] for sn in last])
-        ys = np.concatenate([sn["y"] + sn["radius"] for sn in last])
-        # top of the deposit: 99.5th percentile (a few disks left on a steep slope do not
-        # count); its far end: 99.9th percentile (one ejected disk far ahead would squeeze
-        # every panel), the disks beyond counted in the caption
-        x_end = float(np.percentile(xs, 99.9)) + pad
-        extent[scene] = (float(min(xs.min(), 0.0)) - pad, x_end,
-                         float(np.percentile(ys, 99.5)) + pad / 2)
-        beyond[scene] = int(np.count_nonzero(xs > x_end))
+        x0, x1, y1, beyond[scene] = deposit_extent([r.snapshots[-1] for r in runs.values()])
+        extent[scene] = (x0, x1, y1)
     nrow = max(len(runs) for runs in groups.values())
     ncol = len(groups)
     exag_txt: list[str] = []

@@ -28,6 +28,7 @@ from paper_figures import style
 from paper_figures.bonded import bonded_runs, final_fragments, initial_frame
 from paper_figures.core import RunLog, check_tier, command_line
 from paper_figures.dem_data import S3, ordered, s3_specs
+from paper_figures.deposits import deposit_extent
 
 NAME = "jointed_deposits"
 N_LAYERS = 6
@@ -89,14 +90,9 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                {f: fig.add_subplot(gs[nrow, q]) for q, f in enumerate(fams[:ncol])})
         for f in fams[ncol:]:  # more families than columns: share the last panel
             bxs[f] = bxs[fams[ncol - 1]]
-        # one x range for all deposits, so that their runouts compare at a glance; it ends
-        # at the 99.9th percentile of all final positions (as in the deposits figure: one
-        # disk ejected far ahead would squeeze every panel), the disks beyond are counted
-        xs = np.concatenate([np.asarray(r.snapshots[-1]["x"], float) for _, r in items])
-        pad = 4.0 * max(float(np.max(r.snapshots[-1]["radius"])) for _, r in items)
-        x_lo = float(min(xs.min(), 0.0)) - pad
-        x_hi = float(np.percentile(xs, 99.9)) + pad
-        n_beyond = int(np.count_nonzero(xs > x_hi))
+        # one x range for all deposits (that of the deposits figure), so that their runouts
+        # compare at a glance
+        x_lo, x_hi, _, n_beyond = deposit_extent([r.snapshots[-1] for _, r in items])
         summary = []
         for k, (cfg, r) in enumerate(items):
             ax = fig.add_subplot(gs[k // ncol, k % ncol])
