@@ -34,8 +34,9 @@ from dem.kernel import (
     STATUS_OK,
     STATUS_OVERLAP,
     build_kernel,
+    uses_pair_list,
 )
-from dem.neighbours import build_pair_list, build_wall_list
+from dem.neighbours import build_pair_list, build_wall_list, no_pair_list
 from dem.observe import Result, new_series
 from dem.scene import Scene
 from dem.spin_barrier import BAR_SIZE
@@ -168,7 +169,8 @@ class Engine:
         # a disk with mobile = false is kinematic: forces do not move it (inv_m = inv_I = 0),
         # it keeps its initial velocity (fixed when that is zero)
         st["status"][ST_FIRST_FLOOR_STEP] = -1
-        st["nl_start"], st["nl_j"] = build_pair_list(st["x"], st["y"], self.r, self.skin)
+        pairs = build_pair_list if uses_pair_list(scene.effect_list()) else no_pair_list
+        st["nl_start"], st["nl_j"] = pairs(st["x"], st["y"], self.r, self.skin)
         # contact history: previous dashpot force (N) and, with friction, the tangential
         # spring (m); columns named by the kernel layout
         st["nl_xi"] = np.zeros((st["nl_j"].shape[0], len(self.layout.pair_history)))
@@ -236,6 +238,41 @@ class Engine:
             s["nl_xi"], self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
             s["status"], self.shake, self.scene.run.max_overlap, self.bnd_i, self.bnd_j,
             self.bprm, s["bst"])
+
+    def _advance_args(self, n_steps: int) -> tuple[Any, ...]:
+        s = self.state
+        return (
+            n_steps, self.step, self.t, self.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
+            s["fx"], s["fy"], s["tq"], self.r, self.m, self.inv_m, self.inv_I, self.mobile,
+            s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"], s["ref_t"],
+            s["wref_x"], s["wref_y"], s["ref_c"], self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
+            s["status"], self.shake, self.scene.run.max_overlap, self.bnd_i, self.bnd_j,
+            self.bprm, s["bst"])
+
+    def compile(self) -> None:
+        """Compile (or load from Numba's cache) the stepping kernel this engine will call,
+        without stepping, so that the time of the first :meth:`advance` is stepping only.
+
+        Examples
+        --------
+        >>> import dem
+        >>> eng = Engine(dem.load_scene("free_fall"))
+        >>> eng.compile()
+        >>> eng.step
+        0
+        """
+        import numba
+
+        args = self._advance_args(1)
+        if self.threads == 1:
+            fn, extra = self.mod.advance, ()
+        elif self.sync == "team":
+            fn, extra = self.mod.advance_team, (*self._team,)
+            args = (*args, self.threads, *self._buf)
+        else:
+            fn, extra = self.mod.advance_parallel, ()
+            args = (*args, self.threads, *self._buf)
+        fn.compile(tuple(numba.typeof(a) for a in (*extra, *args)))
 
     def advance(self, n_steps: int) -> int:
         """Advance up to ``n_steps`` steps in one compiled call; returns steps done."""
@@ -459,6 +496,7 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
 
     t_wall0 = time.perf_counter()
     eng = Engine(scene, threads=threads, sync=sync)
+    eng.compile()  # compile (or load) now: timing["run_s"] is stepping only
     t_build = time.perf_counter() - t_wall0
     outdir = Path(out) if out is not None else None
     if outdir is not None:

@@ -168,6 +168,23 @@ def build_pair_list(x, y, r, skin):
 
 
 @njit(cache=True)
+def no_pair_list(x, y, r, skin):
+    """The empty half list (same signature and types as :func:`build_pair_list`).
+
+    Used in place of it by scenes without disk–disk contact (no ``contact`` effect):
+    nothing reads their pair list, and building it would cost up to O(n²) when the disks
+    overlap freely (e.g. a burst of free disks started at one point).
+
+    Examples
+    --------
+    >>> s, j = no_pair_list(np.zeros(3), np.zeros(3), np.full(3, 0.5), 0.1)
+    >>> s.tolist(), j.shape
+    ([0, 0, 0, 0], (0,))
+    """
+    return np.zeros(x.shape[0] + 1, dtype=np.int64), np.empty(0, dtype=np.int64)
+
+
+@njit(cache=True)
 def build_pair_list_brute(x, y, r, skin):
     """All-pairs O(n²) reference for :func:`build_pair_list` (same ordering rules).
 

@@ -1,9 +1,10 @@
 """The accuracy-cost Pareto plot (as ``validation.accuracy_cost.pareto_plot``, house style).
 
 Reads ``accuracy_cost.json`` of the main validation job (the folder above the cache, i.e.
-``validation_out/accuracy_cost.json`` by default) when present — its DEM series included —
-else computes the analytic studies (lab-frame quadrature and Monte Carlo vs the exact
-closed form) on this machine.
+``validation_out/accuracy_cost.json`` by default) when present, else measures every study
+here as the validation job does: the analytic ones (lab-frame quadrature and Monte Carlo vs
+the exact closed form) timed on this machine, the DEM series from their runs in the shared
+cache (computed and stored when the cache lacks them).
 
 Examples
 --------
@@ -23,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from paper_figures import style
-from paper_figures.core import DEFAULT_CACHE, check_tier, command_line
+from paper_figures.core import DEFAULT_CACHE, RunLog, check_tier, command_line, load_records
 
 NAME = "accuracy_cost"
 
@@ -125,7 +126,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     ----------
     out_dir : Path
     tier : {"fast", "full"}
-        Tier of the analytic studies when they are computed here.
+        Tier of the studies when they are measured here.
     cache : Path, optional
         The validation cache; ``cache.parent / "accuracy_cost.json"`` is read when present.
     data : list of validation.accuracy_cost.StudyResult, optional
@@ -150,11 +151,16 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         results = load_json(json_path)
         source = f"read from {json_path} (written by python -m validation --out {json_path.parent})"
     else:
-        analytic = [s for s in STUDIES if not s.runs(tier)]
-        results = run_studies(analytic, {}, tier)
-        source = (f"{json_path} not found: the analytic studies ({', '.join(s.name for s in analytic)}) "
-                  f"were computed now (validation.accuracy_cost.run_studies, tier {tier}); run "
-                  "python -m validation first to include the DEM series")
+        # as python -m validation does: the DEM series' runs through the shared cache (read
+        # back when there, computed and stored when not), then every study on this machine
+        log = RunLog()
+        specs = list(dict.fromkeys(sp for st in STUDIES if all(r.missing() is None for r in st.requires)
+                                   for sp in st.runs(tier)))
+        records = load_records(specs, cache, log, tier=tier) if specs else {}
+        results = run_studies(STUDIES, records, tier)
+        source = (f"{json_path} not found: the studies were computed now "
+                  f"(validation.accuracy_cost.run_studies, tier {tier}; the analytic ones timed on "
+                  f"this machine). DEM series: " + (log.text() if specs else "none (no DEM engine)"))
     title = "accuracy vs cost: " + ", ".join(r.name for r in results if r.ok)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = plot(results, [out_dir / f"{NAME}.png", out_dir / f"{NAME}.pdf"], title)

@@ -170,9 +170,13 @@ class RunLog:
             return "data injected by the caller"
         n = len(self.entries)
         k = sum(1 for _, c, _ in self.entries if c)
-        text = f"{n} DEM run{'s' if n != 1 else ''} ({k} from the cache, {n - k} computed)"
-        if self.study:
-            text += f", {len(self.study)} from a study folder"
+        m = len(self.study)
+        if n == 0 and m:
+            text = f"{m} DEM run{'s' if m != 1 else ''} from a study folder"
+        else:
+            text = f"{n} DEM run{'s' if n != 1 else ''} ({k} from the cache, {n - k} computed)"
+            if m:
+                text += f", {m} from a study folder"
         if self.missing:
             text += f", {len(self.missing)} left out (not in the study folder)"
         return text
@@ -194,27 +198,24 @@ class RunLog:
         return "\n".join(lines)
 
 
-def load_runs(specs: Sequence[Any], cache: Path | str | None, log: RunLog | None = None, *,
-              tier: str = "fast") -> dict[Any, Any]:
-    """``RunSpec -> dem.Result`` for ``specs``, through the validation sweep and its cache.
+def load_records(specs: Sequence[Any], cache: Path | str | None, log: RunLog | None = None, *,
+                 tier: str = "fast") -> dict[Any, Any]:
+    """``RunSpec -> validation.sweep`` record (``ok``, ``payload``, ``seconds``, ``cached``)
+    for ``specs``, through the validation sweep and its cache.
 
     Runs found in ``cache`` are read back; the others are computed by
     ``validation.sweep.sweep(..., dem_runner(), cache)``, which stores them there.  Runs are
     executed in this process (``use_dask=False``) unless at least :data:`DASK_MIN_RUNS` are
-    missing (then on a 2-worker dask ``LocalCluster``).
-
-    Raises
-    ------
-    RuntimeError
-        When a run fails (its message names the run).
+    missing (then on a 2-worker dask ``LocalCluster``).  Failed runs are returned as failed
+    records (``ok`` False, ``error`` the message); :func:`load_runs` raises on them.
 
     Examples
     --------
     >>> from validation.core import RunSpec
     >>> import tempfile
     >>> spec = RunSpec("free_fall", {})
-    >>> res = load_runs([spec], tempfile.mkdtemp())   # doctest: +SKIP
-    >>> "px" in res[spec].series                      # doctest: +SKIP
+    >>> recs = load_records([spec], tempfile.mkdtemp())   # doctest: +SKIP
+    >>> recs[spec].ok                                     # doctest: +SKIP
     True
     """
     from validation.sweep import cache_key, dem_runner, sweep
@@ -240,16 +241,39 @@ def load_runs(specs: Sequence[Any], cache: Path | str | None, log: RunLog | None
         recs = sweep(list(specs), runner, cache_dir, use_dask=False, progress=False)
     if missing:
         print(f"    ... done in {time.perf_counter() - t0:.1f} s", flush=True)
+    if log is not None:
+        for s in specs:
+            log.add(s.label(), cached=recs[s].cached, seconds=recs[s].seconds)
+        log.cache = str(cache_dir)
+    return {s: recs[s] for s in specs}
+
+
+def load_runs(specs: Sequence[Any], cache: Path | str | None, log: RunLog | None = None, *,
+              tier: str = "fast") -> dict[Any, Any]:
+    """``RunSpec -> dem.Result`` for ``specs``, through the validation sweep and its cache
+    (:func:`load_records`).
+
+    Raises
+    ------
+    RuntimeError
+        When a run fails (its message names the run).
+
+    Examples
+    --------
+    >>> from validation.core import RunSpec
+    >>> import tempfile
+    >>> spec = RunSpec("free_fall", {})
+    >>> res = load_runs([spec], tempfile.mkdtemp())   # doctest: +SKIP
+    >>> "px" in res[spec].series                      # doctest: +SKIP
+    True
+    """
+    recs = load_records(specs, cache, log, tier=tier)
     out = {}
     for s in specs:
         rec = recs[s]
         if not rec.ok:
             raise RuntimeError(f"DEM run {s.label()} failed: {rec.error}")
         out[s] = rec.payload
-        if log is not None:
-            log.add(s.label(), cached=rec.cached, seconds=rec.seconds)
-    if log is not None:
-        log.cache = str(cache_dir)
     return out
 
 

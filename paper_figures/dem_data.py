@@ -189,6 +189,45 @@ def key_label(key: Any) -> str:
     return f"β = {key:g}°" if isinstance(key, (int, float)) else str(key)
 
 
+#: what each scene family is, for panel titles
+FAMILY = {S1: "S1 granular", S2: "S2 bonded"}
+
+
+def run_scene_names(scene: str, runs: Mapping[Any, Any]) -> str:
+    """The scene(s) ``runs`` were actually made with (e.g. ``s2_zhao2017_study`` for the
+    full tier of family ``s2_zhao2017``), comma-separated; ``scene`` when they do not say.
+
+    Examples
+    --------
+    >>> from paper_figures.synthetic import kink_result
+    >>> run_scene_names(S1, {60.0: kink_result(60.0, n=3, scene_name="s1_kink_big")})
+    's1_kink_big'
+    """
+    names: list[str] = []
+    for r in runs.values():
+        table = getattr(r, "scene", None) or {}
+        head = table.get("scene", {}) if isinstance(table, Mapping) else {}
+        name = str(head.get("name", scene)) if isinstance(head, Mapping) else scene
+        if name not in names:
+            names.append(name)
+    return ", ".join(names) or scene
+
+
+def family_label(scene: str, runs: Mapping[Any, Any]) -> str:
+    """Panel title ``"S2 bonded (s2_zhao2017_study)"``: the family of ``scene`` and the
+    scene the runs were made with (:func:`run_scene_names`).
+
+    Examples
+    --------
+    >>> from paper_figures.synthetic import kink_result
+    >>> family_label(S1, {60.0: kink_result(60.0, n=3, scene_name="s1_kink")})
+    'S1 granular (s1_kink)'
+    """
+    inner = run_scene_names(scene, runs)
+    fam = FAMILY.get(scene)
+    return f"{fam} ({inner})" if fam else inner
+
+
 def _key(spec: Any) -> Any:
     o = spec.overrides
     if "config" in o:

@@ -30,9 +30,11 @@ from paper_figures.core import RunLog, check_tier, command_line, slope_of
 from paper_figures.dem_data import (
     S1,
     S2,
+    family_label,
     key_label,
     normalise,
     ordered,
+    run_scene_names,
     s1_specs,
     s2_specs,
     scene_runs,
@@ -41,7 +43,6 @@ from paper_figures.dem_data import (
 NAME = "deposits"
 MAX_RATIO = 6.0  # largest horizontal/vertical data ratio of a full-width deposit panel
 MIN_DISK_PT = 1.6  # disks drawn smaller than this (points) become dots of this size
-LABELS = {S1: "S1 granular (s1_kink)", S2: "S2 bonded (s2_zhao2017)"}
 
 
 def deposit_extent(snapshots: list[dict[str, Any]]) -> tuple[float, float, float, int]:
@@ -194,7 +195,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                         + ("" if labels is None else f", {int(labels.max()) + 1} fragments"),
                         transform=ax.transAxes, ha="right", va="top", fontsize=6.5)
                 if k == 0:
-                    ax.set_title(LABELS.get(scene, scene)
+                    ax.set_title(family_label(scene, runs)
                                  + (f", vert. exag. {exag:.0f}x" if exag > 1.05 else ""),
                                  fontsize=7, loc="right")
                 if k == len(items) - 1:
@@ -203,13 +204,13 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                 style.panel_label(ax, next(letters))
                 xs_c, P = cumulative_mass(x, np.asarray(sn["mass"], float))
                 cax.plot(xs_c, P, color=style.COLORS[k % 6], label=key_label(key))
-            exag_txt.append(f"{scene}: {exag:.1f}x" + (f" (disks smaller than {MIN_DISK_PT:g} pt drawn "
+            exag_txt.append(f"{run_scene_names(scene, runs)}: {exag:.1f}x" + (f" (disks smaller than {MIN_DISK_PT:g} pt drawn "
                                                        f"as {MIN_DISK_PT:g}-pt dots)" if dots.get(scene) else ""))
             cax.set_xlim(x0, x1)
             cax.axvline(0.0, color="k", lw=0.6, ls=":")
             cax.set_xlabel("x (m), kink at 0")
             cax.set_ylabel("cumulative mass fraction (–)")
-            cax.set_title(f"{scene}: mass at or behind x", fontsize=7.5)
+            cax.set_title(f"{run_scene_names(scene, runs)}: mass at or behind x", fontsize=7.5)
             cax.set_ylim(0, 1.02)
             cax.legend(loc="lower right")
             style.panel_label(cax, next(letters))
@@ -227,7 +228,8 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                + ". Bottom: cumulative mass fraction (dimensionless) at or behind x vs x (m) for every run, one panel per scene."
                + " The x axes end at the 99.9th percentile of the final disk positions of a scene's runs"
                " plus four radii; beyond it (outside the frame, all runs together): "
-               + ", ".join(f"{scene} {n} disk{'s' if n != 1 else ''}" for scene, n in beyond.items())
+               + ", ".join(f"{run_scene_names(scene, groups[scene])} {n} disk{'s' if n != 1 else ''}"
+                           for scene, n in beyond.items())
                + "." + missing),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))

@@ -79,6 +79,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     check_tier(tier)
     log = RunLog()
     scene, r = pick_run(tier, cache, data, log)
+    label = str(r.scene.get("scene", {}).get("name", scene))  # e.g. the study-size variant
     s = r.series
     bal = r.energy_balance()
     e0 = float(bal["e0"][0])
@@ -117,13 +118,13 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         bx.set_xlabel(f"time t ({tunit})")
         bx.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
         style.panel_label(bx, "b")
-        fig.suptitle(f"{scene}, β = {slope_of(r, float('nan')):g}°: ΔE$_{{released}}$ = "
+        fig.suptitle(f"{label}, β = {slope_of(r, float('nan')):g}°: ΔE$_{{released}}$ = "
                      f"{scale_e:.3g} J, E$_0$ = {e0:.3g} J", fontsize=8)
         paths = style.save(fig, out_dir, NAME)
     worst = float(np.max(np.abs(bal["residual"])))
     paths.append(style.write_caption(
         out_dir, NAME, title="energy budget vs time [Zhao et al. 2017, Fig. 5b]",
-        shows=(f"Run of scene {scene} at β = {slope_of(r, float('nan')):g}°. (a) Energy terms "
+        shows=(f"Run of scene {label} at β = {slope_of(r, float('nan')):g}°. (a) Energy terms "
                "divided by the released energy ΔE = E_p(0) − E_p(end) + E_k(0) (J; value in the "
                "title) vs time: potential E_p − E_p(end), kinetic, elastic (contact springs"
                + (", bonds" if has_frag else "") + "), dissipated (dashpot + friction work, "

@@ -28,6 +28,7 @@ from paper_figures.core import RunLog, check_tier, command_line, gravity_of, sce
 from paper_figures.dem_data import (
     S1,
     S2,
+    family_label,
     key_label,
     normalise,
     ordered,
@@ -38,7 +39,6 @@ from paper_figures.dem_data import (
 
 NAME = "momentum_vs_time"
 HEIGHT_KEYS = ("release_height", "drop_height", "slope_height")
-LABELS = {S1: "S1 granular (s1_kink)", S2: "S2 bonded (s2_zhao2017)"}
 
 
 def time_scale(result: Any) -> tuple[float, str]:
@@ -124,7 +124,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                 ax = axes[row, j]
                 ax.set_xlabel(xlabel)
                 ax.set_ylabel(f"{comp} ({unit})")
-                ax.set_title(LABELS.get(scene, scene), fontsize=7.5)
+                ax.set_title(family_label(scene, runs), fontsize=7.5)
                 ax.axhline(0.0, color="k", lw=0.5)
                 style.panel_label(ax, "abcdef"[2 * row + j])
             axes[row, 1].legend(loc="lower right", title="○ first floor contact", title_fontsize=6.5)
@@ -138,7 +138,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "drop/release height of the scene, g its gravity: "
                + "; ".join(f"{sc}: H = {h} m, g = {g:g} m/s²" for sc, (h, g) in hg.items())
                + ") for each slope angle β; open circles (at 0): the first floor contact, where p_h0 of the boost "
-               "is taken. Rows: " + ", ".join(LABELS.get(s, s) for s in groups) + "."
+               "is taken. Rows: " + ", ".join(family_label(s, r) for s, r in groups.items()) + "."
                + missing),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))

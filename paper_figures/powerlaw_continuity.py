@@ -121,7 +121,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         bx.set_xlabel("s = 1 − α − γ (×10$^{-6}$, –)")
         bx.set_ylabel(f"I$_1$(s)/I$_1$(0) − 1 (×10$^{{{yexp}}}$, –)")
         bx.set_title("zoom |s| ≤ 10$^{-6}$ (n = 1)")
-        bx.legend(loc="upper left")
+        bx.legend(loc="lower right")
         style.panel_label(bx, "b")
         # (c) relative error vs |s|
         sa = np.logspace(-16, -6, 41 if tier == "fast" else 161)

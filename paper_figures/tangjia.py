@@ -73,7 +73,10 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         ax2 = ax.twinx()
         ax2.plot(t, np.asarray(s["fragmentation_energy"]) / 1e6, color=style.COLORS[1],
                  label="E$_{frag}$")
-        ax2.set_ylabel("fragmentation energy (MJ)")
+        ax2.set_ylabel("fragmentation energy (MJ)", color=style.COLORS[1])
+        ax.yaxis.label.set_color(style.COLORS[0])
+        lines = ax.get_lines() + ax2.get_lines()
+        ax.legend(lines, [ln.get_label() for ln in lines], loc="upper left")
         ax.set_xlabel("time t (s)")
         style.panel_label(ax, "a")
         bx = axs[0, 1]
@@ -84,13 +87,14 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         if any(o["n_fragments"] > 0 for o in obs):
             bx.set_yscale("log")
         bx.set_xlabel("time t (s)")
+        bx.set_ylabel("count, F$_D$ (–)")
         bx.legend(loc="upper left")
         style.panel_label(bx, "b")
         cx = axs[1, 0]
         cx.plot(ts, [o["T_v"] for o in obs], color=style.COLORS[0], label="T$_v$ (m²/s²)")
         cx.plot(ts, [o["T_R"] for o in obs], color=style.COLORS[1], label="T$_R$ (1/s²)")
         cx.set_xlabel("time t (s)")
-        cx.set_ylabel("granular temperature")
+        cx.set_ylabel("granular temperature (units in legend)")
         cx.legend(loc="upper left")
         style.panel_label(cx, "c")
         dx = axs[1, 1]

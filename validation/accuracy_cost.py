@@ -14,7 +14,9 @@ error, seconds).  The analytic studies time :func:`boost.lab_frame_boost_ratio` 
   cases' runs; shared runs are run once), and
 * ``measure(results, tier) -> list[CostPoint]`` — ``results[spec]`` is a
   :class:`validation.sweep.RunRecord`: ``.payload`` the ``dem.Result``, ``.seconds`` the run's
-  wall time (from the cache metadata, so cached runs keep their original cost).  Error is
+  wall time (from the cache metadata, so cached runs keep their original cost); the cost of a
+  DEM point is :func:`stepping_seconds`, the run's stepping time without the kernel build
+  and its one-off Numba compilation.  Error is
   against the finest run or an exact value; say which in ``CostPoint.reference``.
 
 :data:`DEM_BURST_STUDY` is such a series (burst scene, particles per block vs the exact
@@ -288,6 +290,26 @@ LAB_FRAME_MC = CostStudy(
 # --------------------------------------------------------------------------------------------
 # DEM series (declared; run when the dem engine exists)
 # --------------------------------------------------------------------------------------------
+def stepping_seconds(rec: Any) -> float:
+    """Cost of a DEM run for the accuracy-cost plot (s): the stepping time recorded in its
+    result (``meta["timing"]["run_s"]``, which excludes building and compiling the kernel,
+    a one-off cost that would otherwise land on whichever run a worker does first), else
+    the record's whole wall time.
+
+    Examples
+    --------
+    >>> class R:
+    ...     seconds = 2.0
+    ...     class payload:
+    ...         meta = {"timing": {"run_s": 0.25, "build_s": 1.75}}
+    >>> stepping_seconds(R())
+    0.25
+    """
+    timing = getattr(getattr(rec, "payload", None), "meta", {}).get("timing", {})
+    run_s = timing.get("run_s") if isinstance(timing, Mapping) else None
+    return float(run_s) if run_s is not None and math.isfinite(run_s) else float(rec.seconds)
+
+
 def _burst_runs(tier: str) -> list[RunSpec]:
     from validation.cases import dem_burst_kink as b
 
@@ -305,7 +327,7 @@ def _burst_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]
         rec = results[s]
         err = abs(b.measured(rec.payload, s.overrides) - ref) / abs(ref)
         n = s.overrides["n_particles"]
-        pts.append(CostPoint("DEM burst: particles", f"n_particles={n}", n, err, rec.seconds,
+        pts.append(CostPoint("DEM burst: particles", f"n_particles={n}", n, err, stepping_seconds(rec),
                              "lab-frame model, exact"))
     return pts
 
@@ -319,7 +341,8 @@ def _dem_req() -> tuple[Requirement, ...]:
 DEM_BURST_STUDY = CostStudy(
     "DEM burst: particles",
     "DEM burst scene (lab-frame set-up): particles per burst vs the exact lab-frame value; seconds "
-    "= wall time of the whole run (cached runs keep their measured time).",
+    "= stepping time of the run (without building and compiling the kernel; cached runs keep "
+    "their measured time).",
     _burst_measure,
     runs=_burst_runs,
     requires=_dem_req(),
@@ -340,14 +363,14 @@ def _burst_dt_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoi
         rec = results[s]
         err = abs(b.measured(rec.payload, s.overrides) - ref) / abs(ref)
         pts.append(CostPoint("DEM burst: dt", f"dt={s.overrides['safety']:g} t_c",
-                             s.overrides["safety"], err, rec.seconds, "sector formula"))
+                             s.overrides["safety"], err, stepping_seconds(rec), "sector formula"))
     return pts
 
 
 DEM_BURST_DT_STUDY = CostStudy(
     "DEM burst: dt",
     "DEM burst scene (sector set-up, 128 disks): time step as a fraction of the contact time vs "
-    "the sector formula; seconds = wall time of the whole run.",
+    "the sector formula; seconds = stepping time of the run (no kernel compilation).",
     _burst_dt_measure,
     runs=_burst_dt_runs,
     requires=_dem_req(),
@@ -368,7 +391,7 @@ def _burst_k_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoin
         rec = results[s]
         err = abs(b.measured(rec.payload, s.overrides) - ref) / abs(ref)
         k = s.overrides["stiffness"]
-        pts.append(CostPoint("DEM burst: stiffness", f"k_n={k:g} N/m", k, err, rec.seconds,
+        pts.append(CostPoint("DEM burst: stiffness", f"k_n={k:g} N/m", k, err, stepping_seconds(rec),
                              "sector formula"))
     return pts
 
@@ -376,8 +399,8 @@ def _burst_k_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoin
 DEM_BURST_STIFFNESS_STUDY = CostStudy(
     "DEM burst: stiffness",
     "DEM burst scene (sector set-up, 128 disks, dt = 0.02 t_c): terrain contact stiffness vs the "
-    "sector formula; a stiffer contact is shorter, so dt and the cost follow it; seconds = wall "
-    "time of the whole run.",
+    "sector formula; a stiffer contact is shorter, so dt and the cost follow it; seconds = stepping "
+    "time of the run (no kernel compilation).",
     _burst_k_measure,
     runs=_burst_k_runs,
     requires=_dem_req(),

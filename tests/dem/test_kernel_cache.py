@@ -7,6 +7,8 @@ import hashlib
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 import dem
 from dem.kernel import _dependency_stamp, build_kernel
 
@@ -37,3 +39,22 @@ def test_kernel_file_carries_the_stamp_and_changes_with_it(tmp_path, monkeypatch
     monkeypatch.setattr(k, "_dependency_stamp", lambda src: "\n# dem.neighbours changed\n")
     _, _, path2 = build_kernel(scene.effect_list(), scene)
     assert path2 != path
+
+
+@pytest.mark.parametrize("threads, sync", [(1, "auto"), (2, "team"), (2, "regions")])
+def test_engine_compile_is_the_signature_advance_uses(threads, sync):
+    """Engine.compile() compiles the kernel advance() calls, for the types it calls it
+    with: stepping afterwards adds no signature (dem.run's run_s is stepping only)."""
+    import numba
+
+    from dem.engine import Engine
+
+    if numba.config.NUMBA_NUM_THREADS < threads:
+        pytest.skip("needs 2 Numba threads")
+    eng = Engine(dem.load_scene("bench_kink", n_particles=200), threads=threads, sync=sync)
+    fn = {1: "advance"}.get(threads, "advance_team" if eng.sync == "team" else "advance_parallel")
+    eng.compile()
+    disp = getattr(eng.mod, fn)
+    assert len(disp.signatures) == 1
+    eng.advance(50)
+    assert eng.step == 50 and len(disp.signatures) == 1

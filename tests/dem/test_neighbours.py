@@ -232,3 +232,25 @@ def test_split_cost_counts_wall_contacts():
     assert b[0] == 0 and b[2] == n
     assert cum[b[1] - 1] >= total / 2 > (cum[b[1] - 2] if b[1] > 1 else 0.0)
     assert b[1] < 5  # the terrain disks pull the split toward them
+
+
+def test_no_pair_list_without_disk_contact():
+    """A scene without the ``contact`` effect never builds a pair list: the burst scene
+    starts every disk at one point (all pairs overlap), where a pair list would hold
+    n(n-1)/2 entries and cost O(n²) at every rebuild; its kernel calls no_pair_list, the
+    list stays empty through the rebuilds, and a scene with contact still builds one."""
+    from dem.engine import Engine
+    from dem.kernel import ST_REBUILDS
+
+    scene = dem.load_scene("burst_kink", n_particles=400, placement="corner", mass_speed=20.0)
+    eng = Engine(scene)
+    src = open(eng.kernel_path).read()
+    assert "no_pair_list(x, y, r, skin)" in src and "build_pair_list(x, y, r, skin)" not in src
+    assert eng.state["nl_j"].shape == (0,)
+    eng.advance(2000)
+    assert eng.state["status"][ST_REBUILDS] > 0            # it did rebuild
+    assert eng.state["nl_j"].shape == (0,)
+    assert np.all(eng.state["nl_start"] == 0)
+    with_contact = Engine(dem.load_scene("bench_kink", n_particles=200))
+    assert with_contact.state["nl_j"].shape[0] > 0
+    assert "build_pair_list(x, y, r, skin)" in open(with_contact.kernel_path).read()

@@ -107,6 +107,31 @@ def test_accuracy_cost_injected_and_from_json(tmp_path: Path) -> None:
     _check_outputs(paths, "accuracy_cost")
 
 
+def test_accuracy_cost_without_json_measures_the_dem_series(tmp_path: Path, monkeypatch) -> None:
+    # no accuracy_cost.json: the figure measures every study itself, the DEM series from their
+    # runs in the shared cache (computed and stored on the first call, read back on the second)
+    import validation.accuracy_cost as ac
+    from validation.core import RunSpec
+
+    spec = RunSpec("free_fall", {})
+
+    def measure(results, tier):
+        rec = results[spec]
+        return [ac.CostPoint("dem demo", "n=1", 1, 0.01, rec.seconds)]
+
+    study = ac.CostStudy("dem demo", "d.", measure, runs=lambda tier: [spec])
+    monkeypatch.setattr(ac, "STUDIES", [study])
+    cache = tmp_path / "vout" / ".rockboost_cache"
+    for k, how in enumerate(("computed now", "read from the cache")):
+        out = tmp_path / f"f{k}"
+        _check_outputs(paper_figures.make("accuracy_cost", out, cache=cache), "accuracy_cost")
+        cap = " ".join((out / "accuracy_cost.txt").read_text().split())
+        assert "not found: the studies were computed now" in cap
+        assert "free_fall" in cap and how in cap
+        assert "Studies without points" not in cap
+    assert any(cache.iterdir())
+
+
 @pytest.mark.parametrize("name,scene", [("fragment_sizes", "s2_zhao2017"),
                                         ("damage_vs_strain_rate", "s2_zhao2017"),
                                         ("jointed_deposits", "s3_zhao2018"),
