@@ -192,7 +192,8 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                 ax.set_aspect(exag)
                 ax.set_ylabel("y (m)")
                 ax.text(0.995, 0.95, f"{key_label(key)}, t = {float(sn['t']):.3g} s"
-                        + ("" if labels is None else f", {int(labels.max()) + 1} fragments"),
+                        + ("" if labels is None else
+                           f", {int(labels.max()) + 1} fragment{'s' if labels.max() != 0 else ''}"),
                         transform=ax.transAxes, ha="right", va="top", fontsize=6.5)
                 if k == 0:
                     ax.set_title(family_label(scene, runs)

@@ -68,7 +68,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
             fit = fit_size_distribution(table)
             c = style.COLORS[k % len(style.COLORS)]
             ax.plot(dist.size, dist.passing, "o", color=c, mfc="w", ms=3.5,
-                    label=f"{key_label(key)}: {len(table)} fragments")
+                    label=f"{key_label(key)}: {len(table)} fragment{'s' if len(table) != 1 else ''}")
             if fit.weibull is not None:
                 w = fit.weibull
                 d = np.logspace(np.log10(max(dist.size.min() / 2, 1e-4)), 0, 200)

@@ -105,7 +105,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "initial block frame (one joint: halves; two joints: thirds); before = the last snapshot "
                "before any disk reaches the arc, after = the first snapshot with the front sub-block's "
                "mass centre past the arc (validation.cases.lin2022_s4_dem.observe). " + txt + ". "
-               "The after snapshot (s): " + ", ".join(f"{c} {t:.4g}" for c, t in t_after.items())
+               "The after snapshot (s): " + ", ".join(f"{c} {t:.3g}" for c, t in t_after.items())
                + "; the values depend on it where the block decelerates fast between snapshots "
                "(docs/study/README.md)."),
         data=log.text(),
