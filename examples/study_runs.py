@@ -14,6 +14,7 @@ Usage::
     python examples/study_runs.py table s2 --out study_out                   # print + save
     python examples/study_runs.py run s2 --values 40 --tier ci --out ci_out  # CI-size scene
     python examples/study_runs.py adopt s2 --values 70 --from RUN_DIR --commit abc1234 --out study_out
+    python examples/study_runs.py reobserve s4 --out study_out   # observables from result.npz again
 
 Layout: ``OUT/<scene>/<value>/`` holds the run (``result.npz``, ``scene.json``,
 ``meta.json``, see :func:`dem.run`) and ``observables.json`` (this script's measures, the
@@ -27,7 +28,9 @@ floor at release, as in :meth:`dem.observe.Result.energy_balance`):
   weighted Weibull fit of their nominal sizes (d_c, ν, R²), E_frag/E_0, E_diss/E_0, runouts
   L_s, L95, L_c and H/L, the largest energy-balance residual;
 * S3 also: the force-front speed inside the block after impact and the per-layer damage;
-* S4 also: front / rear sub-block velocity and kinetic-energy changes across the arc.
+* S4 also: front / rear sub-block velocity and kinetic-energy changes across the arc, at the
+  interpolated moment the front sub-block leaves it (``validation.cases.lin2022_s4_dem``;
+  the first-snapshot values are kept as ``sub_blocks_snapshot``).
 
 S2 rows stand next to Zhao et al. 2017's (3D) values from ``validation/reference``; S3 and S4
 results are reported without published values (SCENES.md: withheld on purpose).
@@ -103,6 +106,11 @@ def family_observables(family: str, result: Any, value: str) -> dict[str, Any]:
         o = observe(result, value)
         out["sub_blocks"] = {str(g): {k: float(v) for k, v in ch.as_dict().items()}
                              for g, ch in o["changes"].items()}
+        out["sub_blocks_snapshot"] = {str(g): {k: float(v) for k, v in ch.as_dict().items()}
+                                      for g, ch in o["changes_snapshot"].items()}
+        out.update(t_before=o["t_before"], t_after=o["t_after"],
+                   t_after_snapshot=o["t_after_snapshot"],
+                   whole_phi_v_series=o["whole_phi_v_series"])
     return out
 
 
@@ -187,6 +195,24 @@ def adopt(family: str, value: str, source: Path, out: Path, tier: str, commit: s
     return folder
 
 
+def reobserve(family: str, value: str, out: Path, tier: str) -> Path:
+    """Recompute ``observables.json`` of a finished run from its ``result.npz`` with the
+    current analysis code (after a change of an observable's definition), keeping what the
+    run recorded about itself (threads, wall time, commit, resumed).  The run is not
+    repeated: analysis reads results, it never reaches back into the engine."""
+    from dem.observe import load_result
+
+    fam = FAMILIES[family]
+    folder = out / fam[tier] / value
+    old = json.loads((folder / "observables.json").read_text())
+    result = load_result(folder / "result.npz")
+    keep = {k: old[k] for k in ("threads", "wall_s", "commit", "resumed", "adopted_from")
+            if k in old}
+    record(folder, family, result, value, **keep)
+    print(f"{fam[tier]} {fam['key']}={value}: observables recomputed from {folder / 'result.npz'}")
+    return folder
+
+
 def _g(v: Any, d: int = 3) -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "inf" if isinstance(v, float) and math.isinf(v) else "-"
@@ -232,6 +258,14 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
                 row[f"{g} v before -> after (m/s)"] = f"{_g(sb.get('v_before'))} -> {_g(sb.get('v_after'))}"
                 row[f"{g} phi_v"] = _g(sb.get("phi_v"))
                 row[f"{g} phi_E"] = _g(sb.get("phi_e"))
+            whole = o["sub_blocks"].get("whole", {})
+            snap = o.get("sub_blocks_snapshot", {}).get("whole", {})
+            row["t_x (ms)"] = _g(1e3 * o["t_after"]) if "t_after" in o else "-"
+            row["whole phi_v (px series at t_x)"] = (
+                f"{_g(whole.get('phi_v'))} ({_g(o.get('whole_phi_v_series'))})")
+            row["whole phi_v at first snapshot past (t, ms)"] = (
+                f"{_g(snap.get('phi_v'))} ({_g(1e3 * o['t_after_snapshot'])})"
+                if snap and "t_after_snapshot" in o else "-")
         # a resumed run's wall time is that of its last part only
         wall = _g(o["wall_s"] / 60, 3) + (" (last part, resumed)" if o.get("resumed") else "")
         row.update({"balance residual": _g(o["residual"], 2), "wall (min)": wall,
@@ -335,7 +369,7 @@ def write_table(family: str, out: Path, tier: str = "study") -> str:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("action", choices=("run", "table", "adopt"))
+    p.add_argument("action", choices=("run", "table", "adopt", "reobserve"))
     p.add_argument("family", choices=tuple(FAMILIES))
     p.add_argument("--values", nargs="+", help="slopes (s2) or configs (s3, s4); default: all")
     p.add_argument("--out", type=Path, default=Path("study_out"))
@@ -358,6 +392,10 @@ def main(argv: list[str] | None = None) -> int:
     if a.action == "run":
         for v in values:
             run_one(a.family, v, a.out, a.tier, a.threads, not a.quiet)
+    if a.action == "reobserve":
+        for v in values:
+            if (a.out / fam[a.tier] / v / "result.npz").is_file():
+                reobserve(a.family, v, a.out, a.tier)
     write_table(a.family, a.out, a.tier)
     return 0
 

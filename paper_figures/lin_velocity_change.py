@@ -5,7 +5,8 @@ the initial block frame (``dem.analysis.block_frame``, u from the front): with o
 front = u < l/2, rear = u > l/2; with two joints (T4–T6) front = u < l/3, rear = u > 2l/3
 (joints equally divide the block, SCENES.md S4).  "Before" and "after" are the validation
 case's (``validation.cases.lin2022_s4_dem.observe``): the last snapshot before any disk
-reaches the arc, the first with the front sub-block's mass centre past it.  φ_v =
+reaches the arc, and the moment the front sub-block's mass centre passes the arc's end
+(interpolated between the two snapshots around it, every disk's velocity with it).  φ_v =
 (v_af − v_be)/v_be and φ_e = (E_af − E_be)/E_be come from ``dem.analysis.velocity_change``.
 
 Examples
@@ -63,6 +64,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
 
     rows = []
     t_after: dict[str, float] = {}
+    check: dict[str, float] = {}
     for cfg, r in ordered(runs):
         nj = LIN_N_JOINTS.get(str(cfg), 1)
         # the validation case's definitions of the sub-blocks and of before/after
@@ -70,12 +72,13 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         ch = o["changes"]
         rows.append((cfg, nj, LIN_JOINT_STRENGTH_PA.get(str(cfg), np.nan), ch))
         t_after[str(cfg)] = float(o["t_after"])
+        check[str(cfg)] = abs(float(ch["whole"].phi_v) - float(o["whole_phi_v_series"]))
     with style.figure_style():
         fig, axes = style.subplots(1, 2, height=2.8)
         for j, (attr, lab) in enumerate((("phi_v", "velocity change φ$_v$ (–)"),
                                          ("phi_e", "kinetic-energy change φ$_e$ (–)"))):
             ax = axes[j]
-            for k, part in enumerate(("front", "rear", "whole")):
+            for k, part in enumerate(("front", "rear", "whole", "middle")):
                 for nj, mk, ls in ((1, "o", "-"), (2, "s", "--")):
                     pts = [(s / 1e6, getattr(ch[part], attr)) for _, n, s, ch in rows
                            if n == nj and part in ch]
@@ -94,20 +97,24 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         axes[0].legend(loc="best", ncol=2)
         fig.suptitle("S4 (Lin 2022): sub-block changes across the joint separation", fontsize=8)
         paths = style.save(fig, out_dir, NAME)
-    txt = "; ".join(f"{c}: " + ", ".join(f"{p} φ_v = {ch[p].phi_v:.3f}" for p in ("front", "rear", "whole")
+    txt = "; ".join(f"{c}: " + ", ".join(f"{p} φ_v = {ch[p].phi_v:.3f}" for p in ("front", "middle", "rear", "whole")
                                          if p in ch) for c, _, _, ch in rows)
     paths.append(style.write_caption(
         out_dir, NAME, title="front/rear sub-block velocity change vs joint strength [Lin et al. 2022, Fig. 6]",
         shows=("(a) Relative change of the mean horizontal velocity φ_v = (v_af − v_be)/v_be and (b) of the "
-               "translational kinetic energy φ_e (dimensionless) of the front sub-block, the rear sub-block "
-               "and the whole block vs the joint tensile strength (MPa: 0, 4.39, 8.61 for T1/T4, T2/T5, "
-               "T3/T6); circles: one joint (T1-T3), squares: two joints (T4-T6). Sub-blocks from the "
-               "initial block frame (one joint: halves; two joints: thirds); before = the last snapshot "
-               "before any disk reaches the arc, after = the first snapshot with the front sub-block's "
-               "mass centre past the arc (validation.cases.lin2022_s4_dem.observe). " + txt + ". "
-               "The after snapshot (s): " + ", ".join(f"{c} {t:.3g}" for c, t in t_after.items())
-               + "; the values depend on it where the block decelerates fast between snapshots "
-               "(docs/study/README.md)."),
+               "translational kinetic energy φ_e (dimensionless) of the front and rear sub-blocks, the "
+               "middle one (two joints only) and the whole block vs the joint tensile strength (MPa: 0, "
+               "4.39, 8.61 for T1/T4, T2/T5, T3/T6); circles: one joint (T1-T3), squares: two joints "
+               "(T4-T6). Sub-blocks from the initial block frame (one joint: halves; two joints: "
+               "thirds); before = the last snapshot before any disk reaches the arc, after = the moment "
+               "t_x the front sub-block's mass centre passes the end of the arc, interpolated linearly "
+               "between the two snapshots around it, every disk's velocity with it "
+               "(validation.cases.lin2022_s4_dem.observe). " + txt + ". t_x (s): "
+               + ", ".join(f"{c} {t:.3g}" for c, t in t_after.items())
+               + ". Check: the whole block's φ_v at t_x from its momentum series (sampled at the output "
+               "interval) differs from the interpolated one by at most "
+               + (f"{max(v for v in check.values() if np.isfinite(v)):.3g}" if any(np.isfinite(v) for v in check.values()) else "n/a (no series)")
+               + " (docs/study/README.md: the first snapshot past the arc moved φ_v by up to 0.1)."),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))
     return paths

@@ -97,3 +97,18 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path: Path) -> None:
     assert b["resumed"] is True and a["resumed"] is False
     for k in ("boost", "damage", "fragments", "E_frag_over_E0", "E_diss_over_E0", "L_s"):
         assert a[k] == b[k], k
+
+
+def test_reobserve_recomputes_the_observables_and_keeps_the_run_record(tmp_path: Path) -> None:
+    """`reobserve` derives observables.json again from result.npz (after a change of an
+    observable's definition) without rerunning, keeping the run's own record."""
+    folder = study_runs.run_one("s2", "60", tmp_path, "ci", 1, False)
+    f = folder / "observables.json"
+    first = json.loads(f.read_text())
+    stale = dict(first, boost=123.0, commit="older", wall_s=42.0, resumed=True)
+    f.write_text(json.dumps(stale))
+    study_runs.main(["reobserve", "s2", "--values", "60", "--tier", "ci", "--out", str(tmp_path)])
+    again = json.loads(f.read_text())
+    assert again["boost"] == first["boost"] != 123.0
+    assert (again["commit"], again["wall_s"], again["resumed"]) == ("older", 42.0, True)
+    assert (tmp_path / "s2_table.md").exists()
