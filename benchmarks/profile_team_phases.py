@@ -1,14 +1,16 @@
 """Cycle counters around the phases of the team kernel's threads (bench_kink, 2 threads).
 
 Copies the generated ``team_chunk`` of the scene's kernel, adds ``llvm.readcyclecounter``
-reads around each thread's kick-drift, its force phase and the two barriers, and runs
-``--steps`` steps (best of ``--repeats``). Prints, per chunk and per step: kick, forces
-and the waits at the two barriers, in µs. The kernel itself is not changed; the patched
+reads around each thread's kick-drift, the two barriers, the skin decision between them,
+its force phase and the end of the step, and runs ``--steps`` steps (best of ``--repeats``).
+Prints, per chunk and per step, each of these in µs; what the wall time per step has
+beyond their sum is spent outside the threads' step loop (neighbour rebuilds, which leave
+the team region, and re-entering it). The kernel itself is not changed; the patched
 copy is compiled without caching into a temporary folder.
 
 Usage::
 
-    python benchmarks/profile_team_phases.py [--n 1000] [--steps 4000] [--repeats 6]
+    python benchmarks/profile_team_phases.py [--n 1000] [--steps 4000] [--repeats 6] [--skin-factor 1]
 """
 
 from __future__ import annotations
@@ -39,18 +41,20 @@ def rdtsc(typingctx):
 '''
 
 # (text in team_chunk, replacement): tw[c, 0] kick, 1 wait after the kick, 2 forces,
-# 3 wait after the forces
+# 3 wait after the forces, 4 skin decision (after the first barrier), 5 end of the step
 _PATCHES = (
     ("        if pending:\n            pending = False\n        else:\n",
-     "        t_k = rdtsc()\n        if pending:\n            pending = False\n        else:\n"),
+     "        t_k = rdtsc()\n        t_a1 = t_k\n        if t_b2 != 0:\n            tw[c, 5] += t_k - t_b2\n"
+     "        if pending:\n            pending = False\n        else:\n"),
     ("            gen = barrier(bar, nch, gen)\n",
      "            t_a = rdtsc()\n            tw[c, 0] += t_a - t_k\n"
-     "            gen = barrier(bar, nch, gen)\n            tw[c, 1] += rdtsc() - t_a\n"),
+     "            gen = barrier(bar, nch, gen)\n            t_a1 = rdtsc()\n            tw[c, 1] += t_a1 - t_a\n"),
     ("        for q in range(lacc.shape[1]):\n            lacc[c, q] = 0.0\n",
-     "        t_f = rdtsc()\n        for q in range(lacc.shape[1]):\n            lacc[c, q] = 0.0\n"),
+     "        t_f = rdtsc()\n        tw[c, 4] += t_f - t_a1\n        for q in range(lacc.shape[1]):\n            lacc[c, q] = 0.0\n"),
     ("        gen = barrier(bar, nch, gen)\n        err = False",
      "        t_b = rdtsc()\n        tw[c, 2] += t_b - t_f\n        gen = barrier(bar, nch, gen)\n"
-     "        tw[c, 3] += rdtsc() - t_b\n        err = False"),
+     "        t_b2 = rdtsc()\n        tw[c, 3] += t_b2 - t_b\n        err = False"),
+    ("    gen = 0\n    it = it0\n", "    gen = 0\n    it = it0\n    t_b2 = 0\n    t_a1 = 0\n"),
 )
 
 
@@ -81,17 +85,20 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=4000)
     ap.add_argument("--repeats", type=int, default=6)
+    ap.add_argument("--skin-factor", type=float, default=1.0,
+                    help="Verlet skin x this (fewer neighbour rebuilds; results do not change)")
     a = ap.parse_args()
     import numba
 
     import dem
 
-    scene = dem.load_scene("bench_kink", n_particles=a.n, n_steps=10**7)
+    skin = dem.load_scene("bench_kink", n_particles=a.n).skin * a.skin_factor
+    scene = dem.load_scene("bench_kink", n_particles=a.n, n_steps=10**7, run__skin=skin)
     eng = dem.Engine(scene, threads=2, sync="team")
     with tempfile.TemporaryDirectory() as tmp:
         mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp))
         cyc = numba.njit(lambda: rdtsc())
-        tw = np.zeros((2, 4), dtype=np.int64)
+        tw = np.zeros((2, 6), dtype=np.int64)
         numba.set_num_threads(2)
         s = eng.state
 
@@ -121,11 +128,13 @@ def main() -> None:
             if dt < best:
                 best, best_tw = dt, tw.copy()
     us = best_tw / hz / a.steps * 1e6
-    print(f"N = {scene.n_particles}, 2 threads, best of {a.repeats} x {a.steps} steps: "
-          f"{best / a.steps * 1e6:.2f} us/step")
+    print(f"N = {scene.n_particles}, 2 threads, skin {skin:g} m, best of {a.repeats} x {a.steps} "
+          f"steps: {best / a.steps * 1e6:.2f} us/step, threads' step loops "
+          f"{best_tw.sum(axis=1).max() / hz / a.steps * 1e6:.2f} us/step, pair-list rebuilds in "
+          f"the run {int(s['status'][3])}")
     for c in range(2):
-        print(f"  chunk {c}: kick {us[c, 0]:.2f}, wait {us[c, 1]:.2f}, forces {us[c, 2]:.2f}, "
-              f"wait {us[c, 3]:.2f} us/step")
+        print(f"  chunk {c}: kick {us[c, 0]:.2f}, wait {us[c, 1]:.2f}, skin decision {us[c, 4]:.2f}, "
+              f"forces {us[c, 2]:.2f}, wait {us[c, 3]:.2f}, step end {us[c, 5]:.2f} us/step")
 
 
 if __name__ == "__main__":

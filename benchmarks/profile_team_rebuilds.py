@@ -1,0 +1,88 @@
+"""Where the team kernel's time goes between its parallel regions (bench_kink, 2 threads).
+
+``advance_team`` opens one parallel region per neighbour rebuild: the threads step inside it
+until a list must be rebuilt, leave, the rebuild runs serially, and a new region starts.
+This script copies the generated ``advance_team``, adds cycle-counter reads around each
+region and around each serial rebuild, and prints per call of ``--steps`` steps: the wall
+time per step, the time inside the regions, the serial rebuilds, and the number of regions.
+Together with ``profile_team_phases.py`` (the threads' own step loops) it shows how much of
+a step is spent entering and leaving the regions.
+
+Usage::
+
+    python benchmarks/profile_team_rebuilds.py [--n 1080] [--steps 4000] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import dem
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import profile_team_phases as ptp  # noqa: E402
+
+ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+ap.add_argument("--n", type=int, default=1080)
+ap.add_argument("--steps", type=int, default=4000)
+ap.add_argument("--repeats", type=int, default=3)
+args_ = ap.parse_args()
+
+scene = dem.load_scene("bench_kink", n_particles=args_.n, n_steps=10**7)
+eng = dem.Engine(scene, threads=2, sync="team")
+src = Path(eng.kernel_path).read_text()
+a = src.index("def advance_team(")
+b = src.index("    return nl_start", a)
+body = src[a:b]
+body = body.replace("        for c in prange(nch):\n            team_chunk(", "        t0_ = rdtsc()\n        for c in prange(nch):\n            team_chunk(", 1)
+body = body.replace("        if ctl[CTL_FAILED] != 0:\n", "        ow[0] += rdtsc() - t0_\n        ow[2] += 1\n        if ctl[CTL_FAILED] != 0:\n", 1)
+body = body.replace("        it = ctl[CTL_IT]\n", "        it = ctl[CTL_IT]\n        t1_ = rdtsc()\n", 1)
+body = body.replace("        pending = True\n", "        pending = True\n        ow[1] += rdtsc() - t1_\n", 1)
+body = body.replace("def advance_team(bar,", "def advance_team(ow, bar,")
+src = "from rb_rdtsc import rdtsc\n" + (src[:a] + body + src[b:]).replace("cache=True", "cache=False")
+tmp = Path(tempfile.mkdtemp())
+(tmp / "rb_rdtsc.py").write_text(ptp._RDTSC)
+(tmp / "rb_outer.py").write_text(src)
+sys.path.insert(0, str(tmp))
+spec = importlib.util.spec_from_file_location("rb_outer", tmp / "rb_outer.py")
+mod = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(mod)
+import rb_rdtsc  # noqa: E402
+
+cyc = numba.njit(lambda: rb_rdtsc.rdtsc())
+numba.set_num_threads(2)
+ow = np.zeros(3, dtype=np.int64)
+s = eng.state
+
+
+def call(k: int) -> None:
+    args = eng._advance_args(k)
+    out = mod.advance_team(ow, *eng._team, *args, 2, *eng._buf)
+    s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
+    eng.step += int(s["status"][5])
+    eng.t = eng.step * eng.dt
+
+
+call(20)
+c0 = cyc()
+time.sleep(0.2)
+hz = (cyc() - c0) / 0.2
+S = args_.steps
+print(f"N = {scene.n_particles}, 2 threads (team kernel), {S} steps per call")
+for _ in range(args_.repeats):
+    ow[:] = 0
+    t = time.perf_counter()
+    call(S)
+    dt = time.perf_counter() - t
+    n = int(ow[2])
+    print(f"  wall {dt / S * 1e6:.2f} us/step; {n} regions; inside them {ow[0] / hz / S * 1e6:.2f} "
+          f"us/step; serial rebuilds {ow[1] / hz / S * 1e6:.2f} us/step "
+          f"({ow[1] / hz * 1e6 / max(n - 1, 1):.0f} us each)")
