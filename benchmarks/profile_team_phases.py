@@ -2,7 +2,7 @@
 
 Copies the generated ``team_chunk`` of the scene's kernel, adds ``llvm.readcyclecounter``
 reads around each thread's kick-drift, the two barriers, the skin decision between them,
-its force phase and the end of the step, and runs ``--steps`` steps (best of ``--repeats``).
+its force phase, the end of the step and the rendezvous at each region entry, and runs ``--steps`` steps (best of ``--repeats``).
 Prints, per chunk and per step, each of these in µs; what the wall time per step has
 beyond their sum is spent outside the threads' step loop (neighbour rebuilds, which leave
 the team region, and re-entering it). The kernel itself is not changed; the patched
@@ -41,7 +41,8 @@ def rdtsc(typingctx):
 '''
 
 # (text in team_chunk, replacement): tw[c, 0] kick, 1 wait after the kick, 2 forces,
-# 3 wait after the forces, 4 skin decision (after the first barrier), 5 end of the step
+# 3 wait after the forces, 4 skin decision (after the first barrier), 5 end of the step,
+# 6 the rendezvous at each entry into a team region, 7 the number of entries
 _PATCHES = (
     ("        if pending:\n            pending = False\n        else:\n",
      "        t_k = rdtsc()\n        t_a1 = t_k\n        if t_b2 != 0:\n            tw[c, 5] += t_k - t_b2\n"
@@ -55,6 +56,7 @@ _PATCHES = (
      "        t_b = rdtsc()\n        tw[c, 2] += t_b - t_f\n        gen = barrier(bar, nch, gen)\n"
      "        t_b2 = rdtsc()\n        tw[c, 3] += t_b2 - t_b\n        err = False"),
     ("    gen = 0\n    it = it0\n", "    gen = 0\n    it = it0\n    t_b2 = 0\n    t_a1 = 0\n"),
+    ("    if not rendezvous(bar, nch, first):\n", "    t_r = rdtsc()\n    ok_ = rendezvous(bar, nch, first)\n    tw[c, 6] += rdtsc() - t_r\n    tw[c, 7] += 1\n    if not ok_:\n"),
 )
 
 
@@ -98,7 +100,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp))
         cyc = numba.njit(lambda: rdtsc())
-        tw = np.zeros((2, 6), dtype=np.int64)
+        tw = np.zeros((2, 8), dtype=np.int64)
         numba.set_num_threads(2)
         s = eng.state
 
@@ -130,11 +132,13 @@ def main() -> None:
     us = best_tw / hz / a.steps * 1e6
     print(f"N = {scene.n_particles}, 2 threads, skin {skin:g} m, best of {a.repeats} x {a.steps} "
           f"steps: {best / a.steps * 1e6:.2f} us/step, threads' step loops "
-          f"{best_tw.sum(axis=1).max() / hz / a.steps * 1e6:.2f} us/step, pair-list rebuilds in "
+          f"{best_tw[:, :6].sum(axis=1).max() / hz / a.steps * 1e6:.2f} us/step, pair-list rebuilds in "
           f"the run {int(s['status'][3])}")
     for c in range(2):
         print(f"  chunk {c}: kick {us[c, 0]:.2f}, wait {us[c, 1]:.2f}, skin decision {us[c, 4]:.2f}, "
-              f"forces {us[c, 2]:.2f}, wait {us[c, 3]:.2f}, step end {us[c, 5]:.2f} us/step")
+              f"forces {us[c, 2]:.2f}, wait {us[c, 3]:.2f}, step end {us[c, 5]:.2f} us/step; "
+              f"rendezvous at region entry {us[c, 6]:.2f} us/step "
+              f"({best_tw[c, 6] / hz * 1e6 / max(best_tw[c, 7], 1):.0f} us x {best_tw[c, 7]})")
 
 
 if __name__ == "__main__":
