@@ -105,13 +105,7 @@ def main() -> None:
         s = eng.state
 
         def call(k: int) -> None:
-            args = (k, eng.step, eng.t, eng.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
-                    s["fx"], s["fy"], s["tq"], eng.r, eng.m, eng.inv_m, eng.inv_I, eng.mobile,
-                    s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"],
-                    s["ref_t"], s["wref_x"], s["wref_y"], s["ref_c"], eng.skin, eng.seg,
-                    s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], eng.prm, s["status"],
-                    eng.shake, eng.scene.run.max_overlap, eng.bnd_i, eng.bnd_j, eng.bprm,
-                    s["bst"])
+            args = eng._advance_args(k)
             out = mod.advance_team(tw, *eng._team, *args, 2, *eng._buf)
             s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
             eng.step += int(s["status"][5])

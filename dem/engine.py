@@ -240,6 +240,8 @@ class Engine:
             self.bprm, s["bst"])
 
     def _advance_args(self, n_steps: int) -> tuple[Any, ...]:
+        """The stepping kernels' arguments, in their order (serial ``advance``; the
+        parallel kernels take the same plus the thread count and the chunk buffers)."""
         s = self.state
         return (
             n_steps, self.step, self.t, self.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
@@ -277,13 +279,7 @@ class Engine:
     def advance(self, n_steps: int) -> int:
         """Advance up to ``n_steps`` steps in one compiled call; returns steps done."""
         s = self.state
-        args = (
-            n_steps, self.step, self.t, self.dt, s["x"], s["y"], s["vx"], s["vy"], s["w"],
-            s["fx"], s["fy"], s["tq"], self.r, self.m, self.inv_m, self.inv_I, self.mobile,
-            s["pf"], s["nl_start"], s["nl_j"], s["nl_xi"], s["ref_x"], s["ref_y"], s["ref_t"],
-            s["wref_x"], s["wref_y"], s["ref_c"], self.skin, self.seg, s["wl_start"], s["wl_seg"], s["wl_xi"], s["acc"], self.prm,
-            s["status"], self.shake, self.scene.run.max_overlap, self.bnd_i, self.bnd_j,
-            self.bprm, s["bst"])
+        args = self._advance_args(n_steps)
         if self.threads == 1:
             out = self.mod.advance(*args)
         else:
