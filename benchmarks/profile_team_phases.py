@@ -60,6 +60,45 @@ _PATCHES = (
 )
 
 
+def load_profiled(src: str, folder: Path, name: str):
+    """Import a patched kernel source ``src`` (it may call ``rdtsc()``) from ``folder`` as
+    module ``name``, uncached; returns the module and the ``rdtsc`` intrinsic."""
+    src = "from rb_rdtsc import rdtsc\n" + src.replace("cache=True", "cache=False")
+    (folder / "rb_rdtsc.py").write_text(_RDTSC)
+    (folder / f"{name}.py").write_text(src)
+    sys.path.insert(0, str(folder))
+    spec = importlib.util.spec_from_file_location(name, folder / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    import rb_rdtsc
+    return mod, rb_rdtsc.rdtsc
+
+
+def team_caller(mod, eng, counters: np.ndarray):
+    """``call(k)``: ``k`` steps of ``eng`` through the patched ``mod.advance_team``, which
+    takes the cycle-counter array ``counters`` as its first argument."""
+    s = eng.state
+
+    def call(k: int) -> None:
+        out = mod.advance_team(counters, *eng._team, *eng._advance_args(k), 2, *eng._buf)
+        s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
+        eng.step += int(s["status"][5])
+        eng.t = eng.step * eng.dt
+
+    return call
+
+
+def tsc_hz(rdtsc) -> float:
+    """Cycle-counter ticks per second (0.2 s of wall time)."""
+    import numba
+
+    cyc = numba.njit(lambda: rdtsc())
+    cyc()
+    c0 = cyc()
+    time.sleep(0.2)
+    return (cyc() - c0) / 0.2
+
+
 def _patched_kernel(path: str, folder: Path):
     src = Path(path).read_text()
     a, b = src.index("def team_chunk("), src.index("def advance_team(")
@@ -71,15 +110,7 @@ def _patched_kernel(path: str, folder: Path):
     src = (src[:a] + body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
            + src[b:].replace("def advance_team(bar,", "def advance_team(tw, bar,")
            .replace("team_chunk(c, first,", "team_chunk(tw, c, first,"))
-    src = "from rb_rdtsc import rdtsc\n" + src.replace("cache=True", "cache=False")
-    (folder / "rb_rdtsc.py").write_text(_RDTSC)
-    (folder / "rb_team_profiled.py").write_text(src)
-    sys.path.insert(0, str(folder))
-    spec = importlib.util.spec_from_file_location("rb_team_profiled", folder / "rb_team_profiled.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    import rb_rdtsc
-    return mod, rb_rdtsc.rdtsc
+    return load_profiled(src, folder, "rb_team_profiled")
 
 
 def main() -> None:
@@ -99,22 +130,12 @@ def main() -> None:
     eng = dem.Engine(scene, threads=2, sync="team")
     with tempfile.TemporaryDirectory() as tmp:
         mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp))
-        cyc = numba.njit(lambda: rdtsc())
         tw = np.zeros((2, 8), dtype=np.int64)
         numba.set_num_threads(2)
         s = eng.state
-
-        def call(k: int) -> None:
-            args = eng._advance_args(k)
-            out = mod.advance_team(tw, *eng._team, *args, 2, *eng._buf)
-            s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
-            eng.step += int(s["status"][5])
-            eng.t = eng.step * eng.dt
-
+        call = team_caller(mod, eng, tw)
         call(20)
-        c0 = cyc()
-        time.sleep(0.2)
-        hz = (cyc() - c0) / 0.2
+        hz = tsc_hz(rdtsc)
         best, best_tw = np.inf, tw.copy()
         for _ in range(a.repeats):
             tw[:] = 0

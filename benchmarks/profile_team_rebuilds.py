@@ -16,7 +16,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
 import tempfile
 import time
@@ -47,34 +46,12 @@ body = body.replace("        if ctl[CTL_FAILED] != 0:\n", "        ow[0] += rdts
 body = body.replace("        it = ctl[CTL_IT]\n", "        it = ctl[CTL_IT]\n        t1_ = rdtsc()\n", 1)
 body = body.replace("        pending = True\n", "        pending = True\n        ow[1] += rdtsc() - t1_\n", 1)
 body = body.replace("def advance_team(bar,", "def advance_team(ow, bar,")
-src = "from rb_rdtsc import rdtsc\n" + (src[:a] + body + src[b:]).replace("cache=True", "cache=False")
-tmp = Path(tempfile.mkdtemp())
-(tmp / "rb_rdtsc.py").write_text(ptp._RDTSC)
-(tmp / "rb_outer.py").write_text(src)
-sys.path.insert(0, str(tmp))
-spec = importlib.util.spec_from_file_location("rb_outer", tmp / "rb_outer.py")
-mod = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(mod)
-import rb_rdtsc  # noqa: E402
-
-cyc = numba.njit(lambda: rb_rdtsc.rdtsc())
+mod, rdtsc = ptp.load_profiled(src[:a] + body + src[b:], Path(tempfile.mkdtemp()), "rb_outer")
 numba.set_num_threads(2)
 ow = np.zeros(3, dtype=np.int64)
-s = eng.state
-
-
-def call(k: int) -> None:
-    args = eng._advance_args(k)
-    out = mod.advance_team(ow, *eng._team, *args, 2, *eng._buf)
-    s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
-    eng.step += int(s["status"][5])
-    eng.t = eng.step * eng.dt
-
-
+call = ptp.team_caller(mod, eng, ow)
 call(20)
-c0 = cyc()
-time.sleep(0.2)
-hz = (cyc() - c0) / 0.2
+hz = ptp.tsc_hz(rdtsc)
 S = args_.steps
 print(f"N = {scene.n_particles}, 2 threads (team kernel), {S} steps per call")
 for _ in range(args_.repeats):

@@ -265,38 +265,37 @@ class Engine:
         """
         import numba
 
-        args = self._advance_args(1)
+        fn, args = self._kernel_call(1)
+        fn.compile(tuple(numba.typeof(a) for a in args))
+
+    def _kernel_call(self, n_steps: int) -> tuple[Any, tuple[Any, ...]]:
+        """The stepping kernel for this engine's threads and sync mode, and its arguments."""
+        args = self._advance_args(n_steps)
         if self.threads == 1:
-            fn, extra = self.mod.advance, ()
-        elif self.sync == "team":
-            fn, extra = self.mod.advance_team, (*self._team,)
-            args = (*args, self.threads, *self._buf)
-        else:
-            fn, extra = self.mod.advance_parallel, ()
-            args = (*args, self.threads, *self._buf)
-        fn.compile(tuple(numba.typeof(a) for a in (*extra, *args)))
+            return self.mod.advance, args
+        tail = (self.threads, *self._buf)
+        if self.sync == "team":
+            return self.mod.advance_team, (*self._team, *args, *tail)
+        return self.mod.advance_parallel, (*args, *tail)
 
     def advance(self, n_steps: int) -> int:
         """Advance up to ``n_steps`` steps in one compiled call; returns steps done."""
         s = self.state
-        args = self._advance_args(n_steps)
-        if self.threads == 1:
-            out = self.mod.advance(*args)
-        else:
+        if self.threads > 1:
             import numba
 
             numba.set_num_threads(self.threads)
-            if self.sync == "team":
-                out = self.mod.advance_team(*self._team, *args, self.threads, *self._buf)
-                if self._team[2][CTL_FAILED]:
-                    # nothing was changed: the threads did not run concurrently
-                    warnings.warn(
-                        f"the {self.threads} team threads did not meet (they are not "
-                        "running concurrently); continuing with sync = 'regions'",
-                        RuntimeWarning, stacklevel=2)
-                    self.sync = "regions"
-            if self.sync != "team":
-                out = self.mod.advance_parallel(*args, self.threads, *self._buf)
+        fn, args = self._kernel_call(n_steps)
+        out = fn(*args)
+        if self.threads > 1 and self.sync == "team" and self._team[2][CTL_FAILED]:
+            # nothing was changed: the threads did not run concurrently
+            warnings.warn(
+                f"the {self.threads} team threads did not meet (they are not "
+                "running concurrently); continuing with sync = 'regions'",
+                RuntimeWarning, stacklevel=2)
+            self.sync = "regions"
+            fn, args = self._kernel_call(n_steps)
+            out = fn(*args)
         (s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"]) = out
         done = int(s["status"][5])
         self.step += done
