@@ -37,7 +37,6 @@ from dem.kernel import (
     uses_pair_list,
 )
 from dem.neighbours import build_pair_list, build_wall_list, no_pair_list
-from dem.cache_lines import LINE_ITEMS, line_aligned
 from dem.observe import Result, new_series
 from dem.scene import Scene
 from dem.spin_barrier import BAR_SIZE
@@ -199,11 +198,7 @@ class Engine:
             self.bprm = np.zeros((0, len(KERNEL_BPRM)))
             st["bst"] = np.zeros((0, len(BST)))
         self.n_bonds = int(self.bnd_i.shape[0])
-        # the threads of the parallel kernels share these arrays: each starts on a cache
-        # line, and the chunk boundaries are whole lines (dem.cache_lines)
-        self.state = {k: line_aligned(v) for k, v in st.items()}
-        self.r, self.m, self.inv_m, self.inv_I, self.mobile = (
-            line_aligned(a) for a in (self.r, self.m, self.inv_m, self.inv_I, self.mobile))
+        self.state = st
         # the spin barriers yield by POSIX sched_yield (dem.spin_barrier)
         if sync == "team" and threads > 1 and not hasattr(os, "sched_yield"):
             raise ValueError("sync = 'team' needs a POSIX system (sched_yield); use sync = "
@@ -220,16 +215,13 @@ class Engine:
                          sync == "auto" and n <= self.TEAM_AUTO_MAX_DISKS
                          and _cores_available() >= threads)) else "regions")
         if self.sync == "team":
-            self._team = tuple(line_aligned(a) for a in (
-                np.zeros(BAR_SIZE, dtype=np.int64), np.zeros((2, threads), dtype=np.int64),
-                np.zeros(CTL_SIZE, dtype=np.int64)))
+            self._team = (np.zeros(BAR_SIZE, dtype=np.int64),
+                          np.zeros((2, threads), dtype=np.int64),
+                          np.zeros(CTL_SIZE, dtype=np.int64))
         if threads > 1:
             npf = st["pf"].shape[1] if self.layout.pf else 0
-            # one row per thread; the run-accumulator rows padded to whole cache lines
-            nacc = -(-st["acc"].shape[0] // LINE_ITEMS) * LINE_ITEMS
-            self._buf = tuple(line_aligned(a) for a in (
-                np.zeros((threads, n)), np.zeros((threads, n)), np.zeros((threads, n)),
-                np.zeros((threads, n, npf)), np.zeros((threads, nacc))))
+            self._buf = (np.zeros((threads, n)), np.zeros((threads, n)), np.zeros((threads, n)),
+                         np.zeros((threads, n, npf)), np.zeros((threads, st["acc"].shape[0])))
         self.step = 0
         self.t = 0.0
         # forces at t = 0 (dt = 0: no history increment, no work accumulated)
@@ -437,11 +429,11 @@ class Engine:
                 raise ValueError(f"checkpoint {path} belongs to a different scene")
             for k in STATE_ARRAYS:
                 if f"state/{k}" in z.files:
-                    self.state[k] = line_aligned(z[f"state/{k}"])
+                    self.state[k] = z[f"state/{k}"].copy()
                 elif k in _LEGACY_STATE:
                     # written before the wall list had its own reference positions: both
                     # lists were then built together, so the wall reference is the pair one
-                    self.state[k] = line_aligned(_LEGACY_STATE[k](z))
+                    self.state[k] = _LEGACY_STATE[k](z)
                 else:
                     raise ValueError(f"checkpoint {path} lacks state array {k!r}")
             self.step = int(z["step"])

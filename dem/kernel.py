@@ -44,8 +44,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dem.cache_lines import LINE_ITEMS
-
 #: columns of the segment table ``seg``
 SEG_COLUMNS = (
     "x0", "y0", "x1", "y1", "ux", "uy", "length", "tag", "next", "prev",
@@ -506,7 +504,7 @@ def advance_team(bar, votes, ctl,
     lim = 0.5 * skin
     dmc = np.zeros((nch, {n_skin}))
     pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
-    wr = np.zeros((nch, {line_items}), dtype=np.int64)
+    wr = np.zeros((nch, 2), dtype=np.int64)
 {bond_split}    it = 0
     pending = False
     first = True
@@ -589,7 +587,7 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
         extra=", bs" if bond_split else "",
         targs=_PAR_ARGS.replace("\n", "\n               "),
         args=_PAR_ARGS.replace("\n", "\n                 "),
-        pass_args=flat, bind=bind, n_skin=n_skin, line_items=LINE_ITEMS,
+        pass_args=flat, bind=bind, n_skin=n_skin,
         terrain_motion=_indent(terrain_motion, 8),
         chunk_init=_indent(chunk_init, 12),
         reduce_first=_indent(reduce_first.replace("c * n // nch", "pb[c]").replace(
@@ -794,10 +792,10 @@ def advance_parallel({par_args}):
     nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
-    dmc = np.zeros((nch, {-(-len(SKIN_ACC) // LINE_ITEMS) * LINE_ITEMS}))
+    dmc = np.zeros((nch, {len(SKIN_ACC)}))
     pb = split_cost(nl_start, nl_j, x, y, r, nch, wl_start)
     # wr[c]: the disks chunk c has written to its buffers (none yet: they are empty)
-    wr = np.zeros((nch, {LINE_ITEMS}), dtype=np.int64)
+    wr = np.zeros((nch, 2), dtype=np.int64)
 {bond_split}    for it in range(n_steps):
         step = step0 + it + 1
         t = t0 + (it + 1) * dt
@@ -840,7 +838,7 @@ def elastic_energy(x, y, r, m, nl_start, nl_j, nl_xi, seg, wl_start, wl_seg, wl_
             skin_combine=skin_combine, rebuild=rebuild, step_begin=step_begin,
             force_phase="".join(_indent(part, 0) for part in (par_disks, par_pairs, par_bonds,
                                                                written)),
-            bond_split=bond_split, n_skin=-(-len(SKIN_ACC) // LINE_ITEMS) * LINE_ITEMS, acc_reduce=acc_reduce,
+            bond_split=bond_split, n_skin=len(SKIN_ACC), acc_reduce=acc_reduce,
             last_kick=last_kick)
         cut = src.index("@njit(cache=True)\ndef elastic_energy")
         src = src[:cut] + team + src[cut:]

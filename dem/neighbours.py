@@ -24,8 +24,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from dem.cache_lines import LINE_ITEMS
-
 _P1 = 73856093
 _P2 = 19349663
 
@@ -343,7 +341,5 @@ def split_cost(start, nbr, x, y, r, nch, wstart):
         target = cum[n] * c / nch
         while i < n and cum[i] < target:
             i += 1
-        # on a cache-line boundary: no line of a per-disk array is written by two chunks
-        b = (i + LINE_ITEMS // 2) // LINE_ITEMS * LINE_ITEMS
-        out[c] = min(max(b, out[c - 1]), n)
+        out[c] = i
     return out
