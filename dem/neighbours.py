@@ -17,6 +17,10 @@ the distance test removes.  Work is O(N) for a bounded number of disks per cell.
 Contact history (the tangential spring of each pair or disk–segment contact) lives
 in arrays aligned with the lists; :func:`transfer_history` carries it across a
 rebuild by matching ``(i, j)``.
+
+Each build is split into per-range helpers (:func:`cell_sort` and :func:`pair_rows`,
+:func:`wall_counts` / :func:`wall_fill`, :func:`transfer_rows`, :func:`disk_costs`), which
+the parallel kernels run on their threads (:mod:`dem.lists_parallel`, the same lists).
 """
 
 from __future__ import annotations
@@ -36,6 +40,141 @@ def _hash(cx, cy, size):
     h *= 0x2C1B3C6D
     h ^= h >> 15
     return h & (size - 1)
+
+
+@njit(cache=True)
+def cell_sort(x, y, r, skin):
+    """The disks hashed into cells of side ``2 max(r) + skin`` and sorted by slot.
+
+    The first half of :func:`build_pair_list` (O(n), serial), shared with its parallel
+    twin :func:`dem.lists_parallel.build_pair_list_parallel`. Returns the tuple that
+    :func:`pair_rows` reads: each disk's cell ``(cx, cy)``, the table size, the slot
+    starts ``counts`` and the cell-sorted copies ``sid, sx, sy, sr, scx, scy`` (a counting
+    sort, stable: ascending disk index within a slot). ``n`` must be at least 1.
+
+    Examples
+    --------
+    >>> cells = cell_sort(np.array([0.0, 1.0, 5.0]), np.zeros(3), np.full(3, 0.5), 0.1)
+    >>> cells[0].tolist(), cells[2]
+    ([0, 0, 4], 8)
+    """
+    n = x.shape[0]
+    rmax = 0.0
+    xmin = x[0]
+    ymin = y[0]
+    for i in range(n):
+        if r[i] > rmax:
+            rmax = r[i]
+        if x[i] < xmin:
+            xmin = x[i]
+        if y[i] < ymin:
+            ymin = y[i]
+    cell = 2.0 * rmax + skin
+    size = 1
+    while size < 2 * n:
+        size *= 2
+    cx = np.empty(n, dtype=np.int64)
+    cy = np.empty(n, dtype=np.int64)
+    slot = np.empty(n, dtype=np.int64)
+    counts = np.zeros(size + 1, dtype=np.int64)
+    for i in range(n):
+        cx[i] = int(np.floor((x[i] - xmin) / cell))
+        cy[i] = int(np.floor((y[i] - ymin) / cell))
+        slot[i] = _hash(cx[i], cy[i], size)
+        counts[slot[i] + 1] += 1
+    for h in range(size):
+        counts[h + 1] += counts[h]
+    # the disks sorted by slot, with copies of what the distance test reads, so that a
+    # slot's candidates are contiguous
+    fill = counts[:-1].copy()
+    sid = np.empty(n, dtype=np.int64)
+    sx = np.empty(n)
+    sy = np.empty(n)
+    sr = np.empty(n)
+    scx = np.empty(n, dtype=np.int64)
+    scy = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        q = fill[slot[i]]
+        fill[slot[i]] += 1
+        sid[q] = i
+        sx[q] = x[i]
+        sy[q] = y[i]
+        sr[q] = r[i]
+        scx[q] = cx[i]
+        scy[q] = cy[i]
+    return cx, cy, size, counts, sid, sx, sy, sr, scx, scy
+
+
+@njit(cache=True)
+def pair_rows(i0, i1, x, y, r, skin, cells, out, ends):
+    """The pair-list rows of disks ``i0 <= i < i1`` (the second half of
+    :func:`build_pair_list`), written one after the other into ``out``.
+
+    ``ends[i - i0]`` receives the end of row ``i`` in ``out``. Returns the number of
+    entries written, or -1 when ``out`` is too short (the caller retries with more room).
+    Each row is sorted by neighbour index, so that the list (and the order in which a
+    disk's contact forces are summed) does not depend on the cell layout.
+
+    Examples
+    --------
+    >>> x = np.array([0.0, 1.0, 5.0]); r = np.full(3, 0.5)
+    >>> out = np.empty(4, dtype=np.int64); ends = np.empty(3, dtype=np.int64)
+    >>> p = pair_rows(0, 3, x, np.zeros(3), r, 0.1, cell_sort(x, np.zeros(3), r, 0.1), out, ends)
+    >>> p, ends.tolist(), out[:p].tolist()
+    (1, [1, 1, 1], [1])
+    """
+    cx, cy, size, counts, sid, sx, sy, sr, scx, scy = cells
+    cap = out.shape[0]
+    p = 0
+    hs = np.empty(9, dtype=np.int64)
+    for i in range(i0, i1):
+        xi = x[i]
+        yi = y[i]
+        ri = r[i]
+        cxi = cx[i]
+        cyi = cy[i]
+        s0 = p
+        for a in range(9):
+            hs[a] = _hash(cxi + a // 3 - 1, cyi + a % 3 - 1, size)
+        for a in range(9):
+            h = hs[a]
+            # a slot reached from two offsets (hash collision) is visited once
+            dup = False
+            for b in range(a):
+                if hs[b] == h:
+                    dup = True
+            if dup:
+                continue
+            # a slot holds its disks in ascending index: walk it down to the first j <= i
+            for q in range(counts[h + 1] - 1, counts[h] - 1, -1):
+                j = sid[q]
+                if j <= i:
+                    break
+                # only the true neighbouring cells (the slot may hold others)
+                if abs(scx[q] - cxi) > 1 or abs(scy[q] - cyi) > 1:
+                    continue
+                dx = xi - sx[q]
+                dy = yi - sy[q]
+                cut = ri + sr[q] + skin
+                if dx * dx + dy * dy < cut * cut:
+                    if p == cap:
+                        return -1
+                    out[p] = j
+                    p += 1
+        for a in range(s0 + 1, p):
+            v = out[a]
+            b = a - 1
+            while b >= s0 and out[b] > v:
+                out[b + 1] = out[b]
+                b -= 1
+            out[b + 1] = v
+        ends[i - i0] = p
+    return p
+
+
+#: pair-list entries per disk that the first attempt of a build makes room for (a dense
+#: 2D packing has ~3 per disk in a half list with the default skin; more only costs a retry)
+ROOM_PER_DISK = 8
 
 
 @njit(cache=True)
@@ -69,102 +208,14 @@ def build_pair_list(x, y, r, skin):
     start = np.zeros(n + 1, dtype=np.int64)
     if n == 0:
         return start, np.zeros(0, dtype=np.int64)
-    rmax = 0.0
-    xmin = x[0]
-    ymin = y[0]
-    for i in range(n):
-        if r[i] > rmax:
-            rmax = r[i]
-        if x[i] < xmin:
-            xmin = x[i]
-        if y[i] < ymin:
-            ymin = y[i]
-    cell = 2.0 * rmax + skin
-    size = 1
-    while size < 2 * n:
-        size *= 2
-    cx = np.empty(n, dtype=np.int64)
-    cy = np.empty(n, dtype=np.int64)
-    slot = np.empty(n, dtype=np.int64)
-    counts = np.zeros(size + 1, dtype=np.int64)
-    for i in range(n):
-        cx[i] = int(np.floor((x[i] - xmin) / cell))
-        cy[i] = int(np.floor((y[i] - ymin) / cell))
-        slot[i] = _hash(cx[i], cy[i], size)
-        counts[slot[i] + 1] += 1
-    for h in range(size):
-        counts[h + 1] += counts[h]
-    # the disks sorted by slot (counting sort, stable: ascending index within a slot), with
-    # copies of what the distance test reads, so that a slot's candidates are contiguous
-    fill = counts[:-1].copy()
-    sid = np.empty(n, dtype=np.int64)
-    sx = np.empty(n)
-    sy = np.empty(n)
-    sr = np.empty(n)
-    scx = np.empty(n, dtype=np.int64)
-    scy = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        q = fill[slot[i]]
-        fill[slot[i]] += 1
-        sid[q] = i
-        sx[q] = x[i]
-        sy[q] = y[i]
-        sr[q] = r[i]
-        scx[q] = cx[i]
-        scy[q] = cy[i]
-    # one pass into a growing buffer; each disk's neighbours sorted by index, so that the
-    # list (and the order in which a disk's contact forces are summed) does not depend on
-    # the cell layout at the time of the build
-    cap = 4 * n + 16
-    nbr = np.empty(cap, dtype=np.int64)
-    p = 0
-    hs = np.empty(9, dtype=np.int64)
-    for i in range(n):
-        xi = x[i]
-        yi = y[i]
-        ri = r[i]
-        cxi = cx[i]
-        cyi = cy[i]
-        for a in range(9):
-            hs[a] = _hash(cxi + a // 3 - 1, cyi + a % 3 - 1, size)
-        for a in range(9):
-            h = hs[a]
-            # a slot reached from two offsets (hash collision) is visited once
-            dup = False
-            for b in range(a):
-                if hs[b] == h:
-                    dup = True
-            if dup:
-                continue
-            # a slot holds its disks in ascending index: walk it down to the first j <= i
-            for q in range(counts[h + 1] - 1, counts[h] - 1, -1):
-                j = sid[q]
-                if j <= i:
-                    break
-                # only the true neighbouring cells (the slot may hold others)
-                if abs(scx[q] - cxi) > 1 or abs(scy[q] - cyi) > 1:
-                    continue
-                dx = xi - sx[q]
-                dy = yi - sy[q]
-                cut = ri + sr[q] + skin
-                if dx * dx + dy * dy < cut * cut:
-                    if p == cap:
-                        cap *= 2
-                        grown = np.empty(cap, dtype=np.int64)
-                        grown[:p] = nbr[:p]
-                        nbr = grown
-                    nbr[p] = j
-                    p += 1
-        s0 = start[i]
-        for a in range(s0 + 1, p):
-            v = nbr[a]
-            b = a - 1
-            while b >= s0 and nbr[b] > v:
-                nbr[b + 1] = nbr[b]
-                b -= 1
-            nbr[b + 1] = v
-        start[i + 1] = p
-    return start, nbr[:p].copy()
+    cells = cell_sort(x, y, r, skin)
+    cap = ROOM_PER_DISK * n + 16
+    while True:
+        out = np.empty(cap, dtype=np.int64)
+        p = pair_rows(0, n, x, y, r, skin, cells, out, start[1:])
+        if p >= 0:
+            return start, out[:p].copy()
+        cap *= 2
 
 
 @njit(cache=True)
@@ -227,6 +278,51 @@ def _segment_distance_sq(px, py, seg, s):
 
 
 @njit(cache=True)
+def wall_counts(i0, i1, x, y, r, skin, seg, counts):
+    """``counts[i - i0]``: how many terrain segments lie within ``r_i + skin`` of disk
+    ``i`` (``i0 <= i < i1``), the first sweep of :func:`build_wall_list`.
+
+    Examples
+    --------
+    >>> seg = np.zeros((1, 14)); seg[0, :7] = [-5, 0, 5, 0, 1, 0, 10]
+    >>> c = np.zeros(2, dtype=np.int64)
+    >>> wall_counts(0, 2, np.zeros(2), np.array([0.55, 3.0]), np.full(2, 0.5), 0.1, seg, c)
+    >>> c.tolist()
+    [1, 0]
+    """
+    for i in range(i0, i1):
+        cut = r[i] + skin
+        k = 0
+        for s in range(seg.shape[0]):
+            if _segment_distance_sq(x[i], y[i], seg, s) < cut * cut:
+                k += 1
+        counts[i - i0] = k
+
+
+@njit(cache=True)
+def wall_fill(i0, i1, x, y, r, skin, seg, start, out):
+    """The wall-list rows of disks ``i0 <= i < i1`` at ``out[start[i]:start[i + 1]]``,
+    the second sweep of :func:`build_wall_list`.
+
+    Examples
+    --------
+    >>> seg = np.zeros((1, 14)); seg[0, :7] = [-5, 0, 5, 0, 1, 0, 10]
+    >>> out = np.zeros(1, dtype=np.int64)
+    >>> wall_fill(0, 2, np.zeros(2), np.array([0.55, 3.0]), np.full(2, 0.5), 0.1, seg,
+    ...           np.array([0, 1, 1]), out)
+    >>> out.tolist()
+    [0]
+    """
+    for i in range(i0, i1):
+        cut = r[i] + skin
+        p = start[i]
+        for s in range(seg.shape[0]):
+            if _segment_distance_sq(x[i], y[i], seg, s) < cut * cut:
+                out[p] = s
+                p += 1
+
+
+@njit(cache=True)
 def build_wall_list(x, y, r, skin, seg):
     """Per-disk list of terrain segments within ``r_i + skin`` (CSR).
 
@@ -242,24 +338,38 @@ def build_wall_list(x, y, r, skin, seg):
     ([0, 1, 1], [0])
     """
     n = x.shape[0]
-    ns = seg.shape[0]
     start = np.zeros(n + 1, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            for i in range(n):
-                start[i + 1] += start[i]
-            out = np.empty(start[n], dtype=np.int64)
-            pos = start[:-1].copy()
-        for i in range(n):
-            cut = r[i] + skin
-            for s in range(ns):
-                if _segment_distance_sq(x[i], y[i], seg, s) < cut * cut:
-                    if sweep == 0:
-                        start[i + 1] += 1
-                    else:
-                        out[pos[i]] = s
-                        pos[i] += 1
+    wall_counts(0, n, x, y, r, skin, seg, start[1:])
+    for i in range(n):
+        start[i + 1] += start[i]
+    out = np.empty(start[n], dtype=np.int64)
+    wall_fill(0, n, x, y, r, skin, seg, start, out)
     return start, out
+
+
+@njit(cache=True)
+def transfer_rows(i0, i1, old_start, old_nbr, old_val, new_start, new_nbr, out):
+    """:func:`transfer_history` for the rows of disks ``i0 <= i < i1`` (into ``out``).
+
+    Examples
+    --------
+    >>> out = np.zeros((1, 1))
+    >>> transfer_rows(0, 2, np.array([0, 1, 1]), np.array([1]), np.array([[0.5]]),
+    ...               np.array([0, 1, 1]), np.array([1]), out)
+    >>> out.tolist()
+    [[0.5]]
+    """
+    ncol = old_val.shape[1]
+    for i in range(i0, i1):
+        a0 = old_start[i]
+        a1 = old_start[i + 1]
+        for k in range(new_start[i], new_start[i + 1]):
+            j = new_nbr[k]
+            for q in range(a0, a1):
+                if old_nbr[q] == j:
+                    for c in range(ncol):
+                        out[k, c] = old_val[q, c]
+                    break
 
 
 @njit(cache=True)
@@ -277,21 +387,10 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
     >>> v.tolist()
     [[0.25, 2.0]]
     """
-    n = new_start.shape[0] - 1
-    ncol = old_val.shape[1]
-    out = np.zeros((new_nbr.shape[0], ncol), dtype=np.float64)
+    out = np.zeros((new_nbr.shape[0], old_val.shape[1]), dtype=np.float64)
     if old_val.shape[0] == 0:
         return out
-    for i in range(n):
-        a0 = old_start[i]
-        a1 = old_start[i + 1]
-        for k in range(new_start[i], new_start[i + 1]):
-            j = new_nbr[k]
-            for q in range(a0, a1):
-                if old_nbr[q] == j:
-                    for c in range(ncol):
-                        out[k, c] = old_val[q, c]
-                    break
+    transfer_rows(0, new_start.shape[0] - 1, old_start, old_nbr, old_val, new_start, new_nbr, out)
     return out
 
 
@@ -302,6 +401,57 @@ COST_CONTACT, COST_ENTRY = 10.0, 1.0
 #: force phases of the two team chunks at N = 1,080 took 9.7 and 10.8 µs per step (the
 #: chunk with more disks the slower), with 4.0 9.6 and 9.8 µs (docs/scaling.md)
 COST_DISK = 4.0
+
+
+@njit(cache=True)
+def disk_costs(i0, i1, start, nbr, x, y, r, wstart, cost):
+    """``cost[i]`` for ``i0 <= i < i1``: the estimated force work of disk ``i`` that
+    :func:`split_cost` balances (``COST_DISK``, ``COST_CONTACT`` per overlapping pair and
+    per wall-list entry, ``COST_ENTRY`` per other pair-list entry).
+
+    Examples
+    --------
+    >>> c = np.zeros(2)
+    >>> disk_costs(0, 2, np.array([0, 1, 1]), np.array([1]), np.array([0.0, 1.0]),
+    ...            np.zeros(2), np.full(2, 0.6), np.zeros(3, dtype=np.int64), c)
+    >>> c.tolist() == [COST_DISK + COST_CONTACT, COST_DISK]
+    True
+    """
+    for i in range(i0, i1):
+        c = COST_DISK + COST_CONTACT * (wstart[i + 1] - wstart[i])
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = x[i] - x[j]
+            dy = y[i] - y[j]
+            rs = r[i] + r[j]
+            c += COST_CONTACT if dx * dx + dy * dy < rs * rs else COST_ENTRY
+        cost[i] = c
+
+
+@njit(cache=True)
+def split_by_costs(cost, nch):
+    """Chunk boundaries (length ``nch + 1``) giving each chunk an equal share of the
+    summed ``cost`` (see :func:`split_cost`).
+
+    Examples
+    --------
+    >>> split_by_costs(np.array([1.0, 1.0, 1.0, 3.0]), 2).tolist()
+    [0, 3, 4]
+    """
+    n = cost.shape[0]
+    cum = np.empty(n + 1)
+    cum[0] = 0.0
+    for i in range(n):
+        cum[i + 1] = cum[i] + cost[i]
+    out = np.zeros(nch + 1, dtype=np.int64)
+    out[nch] = n
+    i = 0
+    for c in range(1, nch):
+        target = cum[n] * c / nch
+        while i < n and cum[i] < target:
+            i += 1
+        out[c] = i
+    return out
 
 
 @njit(cache=True)
@@ -323,23 +473,6 @@ def split_cost(start, nbr, x, y, r, nch, wstart):
     [0, 2, 6]
     """
     n = start.shape[0] - 1
-    cum = np.empty(n + 1)
-    cum[0] = 0.0
-    for i in range(n):
-        c = COST_DISK + COST_CONTACT * (wstart[i + 1] - wstart[i])
-        for k in range(start[i], start[i + 1]):
-            j = nbr[k]
-            dx = x[i] - x[j]
-            dy = y[i] - y[j]
-            rs = r[i] + r[j]
-            c += COST_CONTACT if dx * dx + dy * dy < rs * rs else COST_ENTRY
-        cum[i + 1] = cum[i] + c
-    out = np.zeros(nch + 1, dtype=np.int64)
-    out[nch] = n
-    i = 0
-    for c in range(1, nch):
-        target = cum[n] * c / nch
-        while i < n and cum[i] < target:
-            i += 1
-        out[c] = i
-    return out
+    cost = np.empty(n)
+    disk_costs(0, n, start, nbr, x, y, r, wstart, cost)
+    return split_by_costs(cost, nch)
