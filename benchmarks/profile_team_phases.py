@@ -11,6 +11,7 @@ copy is compiled without caching into a temporary folder.
 Usage::
 
     python benchmarks/profile_team_phases.py [--n 1000] [--steps 4000] [--repeats 6] [--skin-factor 1]
+                                             [--kicks-apart]
 """
 
 from __future__ import annotations
@@ -60,6 +61,18 @@ _PATCHES = (
 )
 
 
+# --kicks-apart (applied after _PATCHES): chunk 0 starts its kick only when chunk 1 has
+# finished its own, so chunk 1's kick is timed with the other core idle (chunk 0's "kick"
+# then includes that wait); two threads only
+_KICKS_APART = (
+    ("            for i_ in range(pb[c], pb[c + 1]):\n                i = np.uint64(i_)\n",
+     "            if c == 0:\n                gen = barrier(bar, nch, gen)\n"
+     "            for i_ in range(pb[c], pb[c + 1]):\n                i = np.uint64(i_)\n"),
+    ("            dmc[c, 0] = dm_\n",
+     "            if c == 1:\n                gen = barrier(bar, nch, gen)\n            dmc[c, 0] = dm_\n"),
+)
+
+
 def load_profiled(src: str, folder: Path, name: str):
     """Import a patched kernel source ``src`` (it may call ``rdtsc()``) from ``folder`` as
     module ``name``, uncached; returns the module and the ``rdtsc`` intrinsic."""
@@ -99,11 +112,11 @@ def tsc_hz(rdtsc) -> float:
     return (cyc() - c0) / 0.2
 
 
-def _patched_kernel(path: str, folder: Path):
+def _patched_kernel(path: str, folder: Path, kicks_apart: bool = False):
     src = Path(path).read_text()
     a, b = src.index("def team_chunk("), src.index("def advance_team(")
     body = src[a:b]
-    for old, new in _PATCHES:
+    for old, new in _PATCHES + (_KICKS_APART if kicks_apart else ()):
         if old not in body:
             raise RuntimeError(f"team_chunk no longer contains {old.strip()!r}: update the patches")
         body = body.replace(old, new, 1)
@@ -120,6 +133,9 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=6)
     ap.add_argument("--skin-factor", type=float, default=1.0,
                     help="Verlet skin x this (fewer neighbour rebuilds; results do not change)")
+    ap.add_argument("--kicks-apart", action="store_true",
+                    help="chunk 0 kicks only after chunk 1 has kicked: chunk 1's kick timed "
+                         "alone (chunk 0's kick then includes the wait)")
     a = ap.parse_args()
     import numba
 
@@ -129,7 +145,7 @@ def main() -> None:
     scene = dem.load_scene("bench_kink", n_particles=a.n, n_steps=10**7, run__skin=skin)
     eng = dem.Engine(scene, threads=2, sync="team")
     with tempfile.TemporaryDirectory() as tmp:
-        mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp))
+        mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp), a.kicks_apart)
         tw = np.zeros((2, 8), dtype=np.int64)
         numba.set_num_threads(2)
         s = eng.state

@@ -580,7 +580,8 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
 
     1. after the kick-drift of its disks every thread combines the
        chunks' skin accumulators (``dmc``) itself; if a list must be rebuilt, all of them
-       leave the region, ``advance_team`` rebuilds it (serially, ``REBUILD_SRC``) and
+       leave the region, ``advance_team`` rebuilds it between regions (``REBUILD_SRC`` with the
+       functions of :mod:`dem.lists_parallel`, on the threads) and
        reopens the region with that step's forces pending;
     2. after the force phase of its disks (``pb[c]`` ...) each thread votes whether it saw
        an error (``votes``, one row per barrier parity, so that a fast thread's next vote
