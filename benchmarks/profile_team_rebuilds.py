@@ -3,8 +3,8 @@
 ``advance_team`` opens one parallel region per neighbour rebuild: the threads step inside it
 until a list must be rebuilt, leave, the rebuild runs serially, and a new region starts.
 This script copies the generated ``advance_team``, adds cycle-counter reads around each
-region and around each serial rebuild, and prints per call of ``--steps`` steps: the wall
-time per step, the time inside the regions, the serial rebuilds, and the number of regions.
+region and around each rebuild between them, and prints per call of ``--steps`` steps: the wall
+time per step, the time inside the regions, the rebuilds between them, and the number of regions.
 Together with ``profile_team_phases.py`` (the threads' own step loops) it shows how much of
 a step is spent entering and leaving the regions.
 
@@ -61,5 +61,5 @@ for _ in range(args_.repeats):
     dt = time.perf_counter() - t
     n = int(ow[2])
     print(f"  wall {dt / S * 1e6:.2f} us/step; {n} regions; inside them {ow[0] / hz / S * 1e6:.2f} "
-          f"us/step; serial rebuilds {ow[1] / hz / S * 1e6:.2f} us/step "
+          f"us/step; rebuilds between the regions {ow[1] / hz / S * 1e6:.2f} us/step "
           f"({ow[1] / hz * 1e6 / max(n - 1, 1):.0f} us each)")
