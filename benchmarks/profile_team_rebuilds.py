@@ -1,7 +1,8 @@
 """Where the team kernel's time goes between its parallel regions (bench_kink, 2 threads).
 
 ``advance_team`` opens one parallel region per neighbour rebuild: the threads step inside it
-until a list must be rebuilt, leave, the rebuild runs serially, and a new region starts.
+until a list must be rebuilt, leave, the lists are rebuilt (on the threads, ``dem.lists_parallel``), and a new
+region starts.
 This script copies the generated ``advance_team``, adds cycle-counter reads around each
 region and around each rebuild between them, and prints per call of ``--steps`` steps: the wall
 time per step, the time inside the regions, the rebuilds between them, and the number of regions.
