@@ -47,6 +47,27 @@ def even_bounds(n, nch):
     return b
 
 
+@njit(cache=True)
+def check_bounds(bounds, n):
+    """Refuse thread ranges that do not cover the ``n`` disks once, in order.
+
+    Examples
+    --------
+    >>> check_bounds(even_bounds(5, 2), 5)
+    >>> check_bounds(np.array([0, 3, 2, 5]), 5)
+    Traceback (most recent call last):
+    ...
+    ValueError: bounds: the thread ranges must start at 0, never decrease and end at n, the number of disks (rows)
+    """
+    ok = bounds.shape[0] >= 2 and bounds[0] == 0 and bounds[bounds.shape[0] - 1] == n
+    for c in range(bounds.shape[0] - 1):
+        if bounds[c + 1] < bounds[c]:
+            ok = False
+    if not ok:
+        raise ValueError("bounds: the thread ranges must start at 0, never decrease and end "
+                         "at n, the number of disks (rows)")
+
+
 @njit(cache=True, parallel=True)
 def build_pair_list_parallel(x, y, r, skin, bounds):
     """:func:`dem.neighbours.build_pair_list` with the rows built by ``nch`` threads
@@ -77,6 +98,7 @@ def build_pair_list_parallel(x, y, r, skin, bounds):
     ([0, 1, 1, 1], [1])
     """
     n = x.shape[0]
+    check_bounds(bounds, n)
     nch = bounds.shape[0] - 1
     start = np.zeros(n + 1, dtype=np.int64)
     if n == 0:
@@ -126,6 +148,7 @@ def transfer_history_parallel(old_start, old_nbr, old_val, new_start, new_nbr, b
     >>> v.tolist()
     [[0.25, 2.0]]
     """
+    check_bounds(bounds, new_start.shape[0] - 1)
     out = np.zeros((new_nbr.shape[0], old_val.shape[1]), dtype=np.float64)
     if old_val.shape[0] == 0:
         return out
@@ -149,6 +172,7 @@ def build_wall_list_parallel(x, y, r, skin, seg, bounds):
     ([0, 1, 1], [0])
     """
     n = x.shape[0]
+    check_bounds(bounds, n)
     nch = bounds.shape[0] - 1
     start = np.zeros(n + 1, dtype=np.int64)
     for c in prange(nch):
@@ -177,6 +201,7 @@ def split_cost_parallel(start, nbr, x, y, r, wstart, bounds):
     [0, 2, 6]
     """
     n = start.shape[0] - 1
+    check_bounds(bounds, n)
     nch = bounds.shape[0] - 1
     cost = np.empty(n)
     for c in prange(nch):

@@ -4,6 +4,7 @@ their serial twins (dem.neighbours), for any split of the disks into thread rang
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -84,3 +85,16 @@ def test_pair_list_parallel_retries_when_a_range_overflows():
 def test_even_bounds():
     assert even_bounds(0, 2).tolist() == [0, 0, 0]
     assert even_bounds(7, 2).tolist() == [0, 3, 7]
+
+
+@pytest.mark.parametrize("bounds", [[1, 5], [0, 4], [0, 3, 2, 5], [5]])
+def test_bad_bounds_are_refused(bounds):
+    """Ranges that do not cover the disks once, in order, raise a ValueError naming
+    ``bounds`` (instead of lists with holes or rows built twice)."""
+    x = np.arange(5.0)
+    r = np.full(5, 0.6)
+    b = np.array(bounds, dtype=np.int64)
+    with pytest.raises(ValueError, match="bounds"):
+        build_pair_list_parallel(x, np.zeros(5), r, 0.1, b)
+    with pytest.raises(ValueError, match="bounds"):
+        build_wall_list_parallel(x, np.zeros(5), r, 0.1, np.zeros((0, 14)), b)
