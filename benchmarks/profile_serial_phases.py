@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -47,11 +46,7 @@ def main() -> None:
     eng = dem.Engine(scene)
     src = Path(eng.kernel_path).read_text()
     i0, i1 = src.index("def advance("), src.index("def advance_parallel(")
-    body = src[i0:i1]
-    for old, new in _PATCHES:
-        if old not in body:
-            raise RuntimeError(f"advance no longer contains {old.strip()!r}: update the patches")
-        body = body.replace(old, new, 1)
+    body = ptp.apply_patches(src[i0:i1], _PATCHES, "advance")
     with tempfile.TemporaryDirectory() as tmp:
         mod, rdtsc = ptp.load_profiled(src[:i0] + body + src[i1:], Path(tmp), "rb_serial_profiled")
         tw = np.zeros(2, dtype=np.int64)
@@ -65,14 +60,7 @@ def main() -> None:
 
         call(20)
         hz = ptp.tsc_hz(rdtsc)
-        best, best_tw = np.inf, tw.copy()
-        for _ in range(a.repeats):
-            tw[:] = 0
-            t0 = time.perf_counter()
-            call(a.steps)
-            dt = time.perf_counter() - t0
-            if dt < best:
-                best, best_tw = dt, tw.copy()
+        best, best_tw = ptp.best_of(call, tw, a.steps, a.repeats)
     us = best_tw / hz / a.steps * 1e6
     step = best / a.steps * 1e6
     print(f"N = {scene.n_particles}, serial kernel, best of {a.repeats} x {a.steps} steps: "

@@ -112,14 +112,35 @@ def tsc_hz(rdtsc) -> float:
     return (cyc() - c0) / 0.2
 
 
+def apply_patches(body: str, patches, where: str) -> str:
+    """``body`` with each ``(old, new)`` of ``patches`` replaced once; an ``old`` no longer
+    in the generated source ``where`` is an error (the patches need updating)."""
+    for old, new in patches:
+        if old not in body:
+            raise RuntimeError(f"{where} no longer contains {old.strip()!r}: update the patches")
+        body = body.replace(old, new, 1)
+    return body
+
+
+def best_of(call, counters: np.ndarray, steps: int, repeats: int) -> tuple[float, np.ndarray]:
+    """Run ``call(steps)`` ``repeats`` times, zeroing ``counters`` before each; the
+    shortest wall time (s) and a copy of the counters of that run."""
+    best, best_c = np.inf, counters.copy()
+    for _ in range(repeats):
+        counters[:] = 0
+        t0 = time.perf_counter()
+        call(steps)
+        dt = time.perf_counter() - t0
+        if dt < best:
+            best, best_c = dt, counters.copy()
+    return best, best_c
+
+
 def _patched_kernel(path: str, folder: Path, kicks_apart: bool = False):
     src = Path(path).read_text()
     a, b = src.index("def team_chunk("), src.index("def advance_team(")
-    body = src[a:b]
-    for old, new in _PATCHES + (_KICKS_APART if kicks_apart else ()):
-        if old not in body:
-            raise RuntimeError(f"team_chunk no longer contains {old.strip()!r}: update the patches")
-        body = body.replace(old, new, 1)
+    body = apply_patches(src[a:b], _PATCHES + (_KICKS_APART if kicks_apart else ()),
+                         "team_chunk")
     src = (src[:a] + body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
            + src[b:].replace("def advance_team(bar,", "def advance_team(tw, bar,")
            .replace("team_chunk(c, first,", "team_chunk(tw, c, first,"))
@@ -152,14 +173,7 @@ def main() -> None:
         call = team_caller(mod, eng, tw)
         call(20)
         hz = tsc_hz(rdtsc)
-        best, best_tw = np.inf, tw.copy()
-        for _ in range(a.repeats):
-            tw[:] = 0
-            t0 = time.perf_counter()
-            call(a.steps)
-            dt = time.perf_counter() - t0
-            if dt < best:
-                best, best_tw = dt, tw.copy()
+        best, best_tw = best_of(call, tw, a.steps, a.repeats)
     us = best_tw / hz / a.steps * 1e6
     print(f"N = {scene.n_particles}, 2 threads, skin {skin:g} m, best of {a.repeats} x {a.steps} "
           f"steps: {best / a.steps * 1e6:.2f} us/step, threads' step loops "
