@@ -119,22 +119,31 @@ REBUILD_SRC = f"""        tdx, tdy = terrain_offset(t, shake)
         else:
 {textwrap.indent(DRIFT_CENTRE, " " * 12)}            rebuilt = False"""
 
-def _parallel_rebuild(rebuild: str) -> str:
-    """``REBUILD_SRC`` with the list builds and history transfers of
-    :mod:`dem.lists_parallel`: the same lists, built by the threads on the current chunk
-    split ``pb`` (each thread the rows it reads in the next force phases)."""
-    swaps = (("build_wall_list(x - tdx, y - tdy, r, skin, seg)",
-              "build_wall_list_parallel(x - tdx, y - tdy, r, skin, seg, pb)"),
-             ("transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)",
-              "transfer_history_parallel(wl_start, wl_seg, wl_xi, new_ws, new_wseg, pb)"),
-             ("build_pair_list(x, y, r, skin)", "build_pair_list_parallel(x, y, r, skin, pb)"),
-             ("transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)",
-              "transfer_history_parallel(nl_start, nl_j, nl_xi, new_start, new_j, pb)"))
+def _rebuild_source(pairs: bool, parallel: bool) -> str:
+    """``REBUILD_SRC`` for a kernel: with ``parallel`` the list builds and history
+    transfers of :mod:`dem.lists_parallel` (the same lists, built by the threads on the
+    current chunk split ``pb``, each thread the rows it reads in the next force phases);
+    without ``pairs`` (no disk–disk contact: nothing reads the pair list) the empty list
+    of ``no_pair_list``, the skin check and the rebuild bookkeeping staying the same."""
+    swaps = []
+    if parallel:
+        swaps += [("build_wall_list(x - tdx, y - tdy, r, skin, seg)",
+                   "build_wall_list_parallel(x - tdx, y - tdy, r, skin, seg, pb)"),
+                  ("transfer_history(wl_start, wl_seg, wl_xi, new_ws, new_wseg)",
+                   "transfer_history_parallel(wl_start, wl_seg, wl_xi, new_ws, new_wseg, pb)"),
+                  ("transfer_history(nl_start, nl_j, nl_xi, new_start, new_j)",
+                   "transfer_history_parallel(nl_start, nl_j, nl_xi, new_start, new_j, pb)")]
+    build = "build_pair_list(x, y, r, skin)"
+    if not pairs:
+        swaps.append((build, "no_pair_list(x, y, r, skin)"))
+    elif parallel:
+        swaps.append((build, "build_pair_list_parallel(x, y, r, skin, pb)"))
+    src = REBUILD_SRC
     for old, new in swaps:
-        if old not in rebuild and not old.startswith("build_pair_list("):
+        if old not in src:
             raise RuntimeError(f"REBUILD_SRC no longer contains {old!r}")
-        rebuild = rebuild.replace(old, new)
-    return rebuild
+        src = src.replace(old, new)
+    return src
 
 
 #: the skin checks' per-step accumulators (REBUILD_SRC): name -> (start value, how two
@@ -672,11 +681,8 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     step_begin = _slot(effects, scene, "step_begin", 4)
     post = _slot(effects, scene, "post", 4)
     terrain_offset = _slot(effects, scene, "terrain_offset", 4) or "    return 0.0, 0.0\n"
-    # without disk–disk contact nothing reads the pair list: keep it empty (the skin
-    # check and the rebuild bookkeeping stay, so the control flow is the same)
-    rebuild = REBUILD_SRC if pair_raw else REBUILD_SRC.replace("build_pair_list(", "no_pair_list(")
-    # the parallel kernels rebuild on their nch threads (dem.lists_parallel: the same lists)
-    rebuild_par = _parallel_rebuild(rebuild)
+    rebuild = _rebuild_source(bool(pair_raw), parallel=False)
+    rebuild_par = _rebuild_source(bool(pair_raw), parallel=True)
     # the fused kick (second half of the last step + first half of this one), drift,
     # NaN guard and skin check of disk i, shared by the serial and parallel kernels
     kick_drift = (
