@@ -1,27 +1,28 @@
-"""The kernels with the 16 per-disk arrays laid out as one (n, 16) block (bench_kink).
+"""The team kernel with its per-disk arrays in blocks of rows or separate (bench_kink).
 
-An experiment, not the engine's layout: ``bench_kick_layout.py`` shows that two threads
-kicking their ranges of the kernel's 16 separate arrays pay ~1.3 ns per disk more than one
-thread (at each of the 16 chunk boundaries the other core's prefetchers take lines), and
-that a block of rows ``D[i, 0:16]`` does not. Here the generated kernels are rewritten
-the same way — every ``x[i]``, ``vx[j]``, ``inv_m[i]`` … of the stepping functions
-(``advance``, ``team_chunk``) becomes ``D_[i, k]`` on one C-contiguous (n, 16) block
-whose columns the engine's arrays then are views of — and compared with the kernels as
-they are, in interleaved rounds:
+``bench_kick_layout.py`` shows that two threads kicking their ranges of the kernel's
+separate per-disk arrays pay ~1.3 ns per disk more than one thread (at each array's chunk
+boundary the other core's prefetchers take lines), and that a block of rows does not. The
+team kernel therefore reads and writes the values its threads write (x, y, vx, vy, w, fx,
+fy, tq) in one (n, 8) *motion block* (``dem.kernel.MOTION_COLUMNS``). This script
+measures that choice against the alternatives, with the generated source rewritten:
 
-- ``serial``: the serial kernel, arrays and block (wall time per step);
-- ``team``: the team kernel (2 threads), arrays, block, and block with the boundary
-  lines prefetched (``prefetchw`` of the rows of chunk c that chunk c - 1 reached in the
-  last force phase, at the start of chunk c's kick; a read prefetch of those rows at
-  the start of chunk c - 1's force phase), with cycle counters on each thread's kick,
-  forces and barrier waits as in ``profile_team_phases.py``.
+- ``team, arrays``: every ``mblock_[i, MB_x]`` back to ``x[i]`` (the kernel before the block);
+- ``team, motion block``: the kernel as it is;
+- ``team, 16-column block``: all 16 per-disk arrays of the kick and the force phase
+  (the motion block's 8 and r, m, inv_m, inv_I, ref_x, ref_y, wref_x, wref_y) in one
+  (n, 16) block;
+- ``serial``: the serial kernel as it is (separate arrays) and rewritten onto a motion
+  block (why the serial kernel keeps its arrays).
 
-The results of the block kernels are checked to be those of the kernels as they are,
-bit for bit. ``docs/scaling.md`` (session 8) quotes this script.
+Interleaved rounds, best of 3 per round (wall time per step), with cycle counters on each
+team thread's kick, wait, forces and wait as in ``profile_team_phases.py``. The results
+of all the variants are checked to be the same, bit for bit. ``docs/scaling.md``
+(session 8) quotes this script.
 
 Usage::
 
-    python benchmarks/profile_block_layout.py [--n 1000] [--steps 3000] [--rounds 4]
+    python benchmarks/profile_block_layout.py [--n 1000] [--steps 3000] [--rounds 4] [--ab 30]
 """
 
 from __future__ import annotations
@@ -38,70 +39,31 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import profile_team_phases as ptp  # noqa: E402
 
-#: the block's columns: the per-disk arrays the kick and the force phase index
-COLUMNS = ("x", "y", "vx", "vy", "w", "fx", "fy", "tq", "r", "m", "inv_m", "inv_I",
-           "ref_x", "ref_y", "wref_x", "wref_y")
+from dem.kernel import MOTION_COLUMNS  # noqa: E402
+
+#: the 16-column variant: the motion block's columns, then the read-only per-disk arrays
+WIDE_COLUMNS = MOTION_COLUMNS + ("r", "m", "inv_m", "inv_I", "ref_x", "ref_y", "wref_x",
+                                 "wref_y")
 _ENGINE_ATTRS = ("r", "m", "inv_m", "inv_I")  # Engine attributes; the rest are state
-_INDEXED = re.compile(r"(?<![\w.])(" + "|".join(COLUMNS) + r")\[([^\[\]]+?)\]")
-
-_PREFETCH = '''
-from llvmlite import ir
-from numba import types
-from numba.core import cgutils
-from numba.core.extending import intrinsic
+_IN_BLOCK = re.compile(r"mblock_\[([^\[\]]+), MB_(\w+)\]")
 
 
-def _prefetch(rw):
-    @intrinsic
-    def prefetch_row(typingctx, arr, i):
-        """llvm.prefetch of the line of arr[i, 0] (rw = 1: for writing)."""
-        def codegen(context, builder, signature, args):
-            aryty = signature.args[0]
-            ary = context.make_array(aryty)(context, builder, args[0])
-            idx = context.cast(builder, args[1], signature.args[1], types.intp)
-            ptr = cgutils.get_item_pointer(context, builder, aryty, ary,
-                                           [idx, context.get_constant(types.intp, 0)])
-            i32 = ir.IntType(32)
-            fnty = ir.FunctionType(ir.VoidType(), [ptr.type, i32, i32, i32])
-            fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
-            builder.call(fn, [ptr, ir.Constant(i32, rw), ir.Constant(i32, 3),
-                              ir.Constant(i32, 1)])
-            return context.get_dummy_value()
-        return types.void(arr, i), codegen
-    return prefetch_row
+def to_arrays(src: str) -> str:
+    """``src`` with every ``mblock_[index, MB_name]`` written ``name[index]``."""
+    return _IN_BLOCK.sub(lambda mo: f"{mo.group(2)}[{mo.group(1)}]", src)
 
 
-prefetch_w = _prefetch(1)
-prefetch_r = _prefetch(0)
-'''
-
-# (text in team_chunk after ptp._PATCHES, replacement)
-_PREFETCH_PATCHES = (
-    ("            dm_ = 0.0\n",
-     "            if c > 0:\n"
-     "                for i_ in range(pb[c], min(wr[c - 1, 1], pb[c + 1])):\n"
-     "                    prefetch_w(D_, np.uint64(i_))\n"
-     "            dm_ = 0.0\n"),
-    ("        sp_hi_ = np.uint64(0)\n",
-     "        sp_hi_ = np.uint64(0)\n"
-     "        if c + 1 < nch:\n"
-     "            for i_ in range(pb[c + 1], min(wr[c, 1], n)):\n"
-     "                prefetch_r(D_, np.uint64(i_))\n"),
-)
+def to_block(src: str, columns: tuple[str, ...]) -> str:
+    """``src`` with every ``name[index]`` of ``columns`` written ``wb[index, k]``."""
+    pat = re.compile(r"(?<![\w.])(" + "|".join(columns) + r")\[([^\[\]]+)\]")
+    return pat.sub(lambda mo: f"wb[{mo.group(2)}, {columns.index(mo.group(1))}]", src)
 
 
-def block_indexing(src: str) -> str:
-    """``src`` with every ``name[index]`` of a block column (``COLUMNS``) as
-    ``D_[index, column]``; indexes that hold brackets themselves are left as they are
-    (they still address the same memory, through the column views)."""
-    return _INDEXED.sub(lambda mo: f"D_[{mo.group(2)}, {COLUMNS.index(mo.group(1))}]", src)
-
-
-def to_block(eng) -> np.ndarray:
-    """Move ``eng``'s per-disk arrays into one (n, 16) block; they become its columns."""
+def block_of(eng, columns: tuple[str, ...]) -> np.ndarray:
+    """A C-contiguous block of ``eng``'s arrays ``columns``, which become its columns."""
     s = eng.state
-    block = np.zeros((s["x"].shape[0], len(COLUMNS)))
-    for k, name in enumerate(COLUMNS):
+    block = np.zeros((s["x"].shape[0], len(columns)))
+    for k, name in enumerate(columns):
         block[:, k] = getattr(eng, name) if name in _ENGINE_ATTRS else s[name]
         if name in _ENGINE_ATTRS:
             setattr(eng, name, block[:, k])
@@ -110,29 +72,28 @@ def to_block(eng) -> np.ndarray:
     return block
 
 
-def _variant(path: str, folder: Path, name: str, block: bool, prefetch: bool):
-    """The kernel module with team_chunk profiled (``tw`` first) and, with ``block``,
-    ``advance`` and ``team_chunk`` on the block ``D_`` (their first argument)."""
+def _variant(path: str, folder: Path, name: str, layout: str):
+    """The kernel module with ``team_chunk`` profiled (``tw`` its first argument) in
+    ``layout`` ("arrays", "motion", "wide": also ``wb`` first) and ``advance`` on a
+    motion block ``wb`` (its first argument)."""
     src = Path(path).read_text()
     a, b = src.index("def team_chunk("), src.index("def advance_team(")
     body = ptp.apply_patches(src[a:b], ptp._PATCHES, "team_chunk")
-    if prefetch:
-        body = ptp.apply_patches(body, _PREFETCH_PATCHES, "team_chunk")
-    lead = "D_, tw, " if block else "tw, "
-    if block:
-        body = block_indexing(body)
+    lead = "tw, "
+    if layout != "motion":
+        body = to_arrays(body)
+    if layout == "wide":
+        body = to_block(body, WIDE_COLUMNS)
+        lead = "wb, tw, "
     body = body.replace("def team_chunk(c,", f"def team_chunk({lead}c,")
     rest = (src[b:].replace("def advance_team(bar,", f"def advance_team({lead}bar,")
             .replace("team_chunk(c, first,", f"team_chunk({lead}c, first,"))
     src = src[:a] + body + rest
-    if block:
-        a, b = src.index("def advance("), src.index("def advance_parallel(")
-        src = (src[:a] + block_indexing(src[a:b]).replace("def advance(n_steps,",
-                                                            "def advance(D_, n_steps,")
-               + src[b:])
-    (folder / "rb_prefetch.py").write_text(_PREFETCH)
-    return ptp.load_profiled("from rb_prefetch import prefetch_r, prefetch_w\n" + src,
-                             folder, name)
+    a, b = src.index("def advance("), src.index("def advance_parallel(")
+    src = (src[:a] + to_block(src[a:b], MOTION_COLUMNS).replace("def advance(n_steps,",
+                                                                 "def advance(wb, n_steps,")
+           + src[b:])
+    return ptp.load_profiled(src, folder, name)
 
 
 def _store(eng, out, steps: int) -> None:
@@ -147,6 +108,10 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--rounds", type=int, default=4)
+    ap.add_argument("--ab", type=int, default=0, metavar="ROUNDS",
+                    help="then ROUNDS short rounds (1,000 steps, one call each) of the serial "
+                         "kernel and the team kernel with arrays and with the motion block: "
+                         "min / median, and how often the motion block won")
     a = ap.parse_args()
     import numba
 
@@ -156,28 +121,30 @@ def main() -> None:
     numba.set_num_threads(2)
     folder = Path(tempfile.mkdtemp())
     calls, counters, engines = {}, {}, {}
-    for name, block, prefetch in (("arrays", False, False), ("block", True, False),
-                                  ("block + prefetch", True, True)):
+    for name, layout in (("arrays", "arrays"), ("motion block", "motion"),
+                         ("16-column block", "wide")):
         eng = dem.Engine(scene, threads=2, sync="team")
-        mod, rdtsc = _variant(eng.kernel_path, folder, f"rb_block_{len(calls)}", block,
-                              prefetch)
+        mod, rdtsc = _variant(eng.kernel_path, folder, f"rb_block_{layout}", layout)
         tw = np.zeros((2, 8), dtype=np.int64)
-        lead = (to_block(eng), tw) if block else (tw,)
+        if layout == "arrays":  # contiguous arrays again, not the motion block's columns
+            for col in MOTION_COLUMNS:
+                eng.state[col] = eng.state[col].copy()
+        lead = (block_of(eng, WIDE_COLUMNS), tw) if layout == "wide" else (tw,)
 
         def call(k, mod=mod, eng=eng, lead=lead):
             out = mod.advance_team(*lead, *eng._team, *eng._advance_args(k), 2, *eng._buf)
             _store(eng, out, int(eng.state["status"][5]))
 
         calls[name], counters[name], engines[name] = call, tw, eng
-        if name == "block":
+        if layout == "motion":
             ser = dem.Engine(scene)
             ser_block = dem.Engine(scene)
-            blk = to_block(ser_block)
+            blk = block_of(ser_block, MOTION_COLUMNS)
 
             def call_block(k, mod=mod, eng=ser_block, blk=blk):
                 _store(eng, mod.advance(blk, *eng._advance_args(k)), k)
 
-    serial = {"arrays": ser.advance, "block": call_block}
+    serial = {"arrays": ser.advance, "motion block": call_block}
     for c in list(calls.values()) + list(serial.values()):
         c(20)
     hz = ptp.tsc_hz(rdtsc)
@@ -203,8 +170,33 @@ def main() -> None:
                for e in engines.values() for k in ("x", "y", "vx", "vy", "w"))
     same_serial = all(np.array_equal(ser.state[k], ser_block.state[k])
                       for k in ("x", "y", "vx", "vy", "w"))
-    print(f"block kernels bit-identical to the kernels as they are: team {same}, "
-          f"serial {same_serial}")
+    print(f"all variants bit-identical: team {same}, serial {same_serial}")
+    if a.ab:
+        _ab(a.ab, {"serial": ser.advance, "arrays": calls["arrays"],
+                   "motion block": calls["motion block"]})
+
+
+def _ab(rounds: int, calls) -> None:
+    """Many short interleaved rounds: on a host whose speed changes from minute to minute
+    the per-round ratio of two variants is steadier than either one's time."""
+    steps = 1000
+    times: dict[str, list[float]] = {k: [] for k in calls}
+    for _ in range(rounds):
+        for k, c in calls.items():
+            t0 = time.perf_counter()
+            c(steps)
+            times[k].append((time.perf_counter() - t0) / steps * 1e6)
+    print(f"{rounds} interleaved rounds of {steps} steps (us/step):")
+    for k, v in times.items():
+        print(f"  {k:12s} min {np.min(v):6.2f}, median {np.median(v):6.2f}")
+    ratio = np.array(times["arrays"]) / np.array(times["motion block"])
+    print(f"  team arrays / motion block per round: median {np.median(ratio):.3f} (quartiles "
+          f"{np.percentile(ratio, 25):.3f}, {np.percentile(ratio, 75):.3f}); the motion "
+          f"block faster in {int(np.sum(ratio > 1))} of {rounds}")
+    for q in (np.min, np.median):
+        s = q(times["serial"])
+        print(f"  speed-up over serial ({q.__name__}): arrays {s / q(times['arrays']):.2f}, "
+              f"motion block {s / q(times['motion block']):.2f}")
 
 
 if __name__ == "__main__":

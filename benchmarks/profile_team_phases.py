@@ -65,9 +65,9 @@ _PATCHES = (
 # finished its own, so chunk 1's kick is timed with the other core idle (chunk 0's "kick"
 # then includes that wait); two threads only
 _KICKS_APART = (
-    ("            for i_ in range(pb[c], pb[c + 1]):\n                i = np.uint64(i_)\n",
+    ("            for i_ in range(kb[c], kb[c + 1]):\n                i = np.uint64(i_)\n",
      "            if c == 0:\n                gen = barrier(bar, nch, gen)\n"
-     "            for i_ in range(pb[c], pb[c + 1]):\n                i = np.uint64(i_)\n"),
+     "            for i_ in range(kb[c], kb[c + 1]):\n                i = np.uint64(i_)\n"),
     ("            dmc[c, 0] = dm_\n",
      "            if c == 1:\n                gen = barrier(bar, nch, gen)\n            dmc[c, 0] = dm_\n"),
 )

@@ -24,6 +24,7 @@ import numpy as np
 from dem.kernel import (
     CTL_FAILED,
     CTL_SIZE,
+    MOTION_COLUMNS,
     ST_CODE,
     ST_FIRST_FLOOR_STEP,
     ST_PART,
@@ -215,9 +216,15 @@ class Engine:
                          sync == "auto" and n <= self.TEAM_AUTO_MAX_DISKS
                          and _cores_available() >= threads)) else "regions")
         if self.sync == "team":
+            # the values the threads write each step, one 64-byte row per disk; the state
+            # arrays of these names become views of its columns (dem.kernel.MOTION_COLUMNS)
+            mb = np.zeros((n, len(MOTION_COLUMNS)))
+            for k, name in enumerate(MOTION_COLUMNS):
+                mb[:, k] = st[name]
+                st[name] = mb[:, k]
             self._team = (np.zeros(BAR_SIZE, dtype=np.int64),
                           np.zeros((2, threads), dtype=np.int64),
-                          np.zeros(CTL_SIZE, dtype=np.int64))
+                          np.zeros(CTL_SIZE, dtype=np.int64), mb)
         if threads > 1:
             npf = st["pf"].shape[1] if self.layout.pf else 0
             self._buf = (np.zeros((threads, n)), np.zeros((threads, n)), np.zeros((threads, n)),
@@ -428,7 +435,10 @@ class Engine:
             if str(z["scene_hash"]) != self.scene.content_hash():
                 raise ValueError(f"checkpoint {path} belongs to a different scene")
             for k in STATE_ARRAYS:
-                if f"state/{k}" in z.files:
+                if f"state/{k}" in z.files and k in MOTION_COLUMNS and self.sync == "team":
+                    # a column of the team kernel's motion block: filled, not replaced
+                    self.state[k][...] = z[f"state/{k}"]
+                elif f"state/{k}" in z.files:
                     self.state[k] = z[f"state/{k}"].copy()
                 elif k in _LEGACY_STATE:
                     # written before the wall list had its own reference positions: both

@@ -473,11 +473,39 @@ def _team_eligible(step_begin: str, post: str) -> bool:
     return all(not ln or ln.startswith("#") or _ACC_RESET.match(ln) for ln in lines)
 
 
-_TEAM_TEMPLATE = '''CTL_IT, CTL_REBUILD, CTL_FAILED = {CTL_IT}, {CTL_REBUILD}, {CTL_FAILED}
+#: the per-disk values the team kernel's threads write in their step loop, in the order
+#: of the columns of its motion block ``mblock_`` (one 64-byte row per disk; the engine's
+#: arrays of these names are then views of its columns)
+MOTION_COLUMNS = ("x", "y", "vx", "vy", "w", "fx", "fy", "tq")
+_MOTION_INDEXED = re.compile(r"(?<![\w.])(" + "|".join(MOTION_COLUMNS) + r")\[([^\[\]]+)\]")
 
+
+def motion_block_indexing(src: str) -> str:
+    """``src`` with each ``name[index]`` of a :data:`MOTION_COLUMNS` array written
+    ``mblock_[index, MB_name]`` (an index holding brackets itself is left as it is: it
+    addresses the same memory through the column view).
+
+    Why: with 16 separate per-disk arrays split at the same index between the threads,
+    the hardware prefetchers of each core fetch lines of the other thread's range at
+    each of the arrays' chunk boundaries, and those lines must come back before they
+    can be written: a 2-thread kick cost 5.5 ns per disk against 4.2 on one thread
+    (``benchmarks/bench_kick_layout.py``). With the written values in one block the two
+    ranges meet in one place; the read-only arrays (``r``, ``m``, ``inv_m`` ...) stay
+    separate, which keeps the force phase's gathers dense (``docs/scaling.md``, session 8).
+
+    Examples
+    --------
+    >>> motion_block_indexing("vx[i] += kick * fx[i] * inv_m[i]")
+    'mblock_[i, MB_vx] += kick * mblock_[i, MB_fx] * inv_m[i]'
+    """
+    return _MOTION_INDEXED.sub(lambda mo: f"mblock_[{mo.group(2)}, MB_{mo.group(1)}]", src)
+
+
+_TEAM_TEMPLATE = '''CTL_IT, CTL_REBUILD, CTL_FAILED = {CTL_IT}, {CTL_REBUILD}, {CTL_FAILED}
+{MB_CONSTS}
 
 @njit(cache=True)
-def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, wr{extra},
+def team_chunk(c, first, it0, pending, bar, votes, ctl, mblock_, dmc, pb, kb, wr{extra},
                {targs}):
     """Steps ``it0`` ... of thread chunk ``c`` inside the team region (``advance_team``)."""
 {bind}    n = x.shape[0]
@@ -496,7 +524,7 @@ def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, wr{extra},
 {terrain_motion}        if pending:
             pending = False
         else:
-{chunk_init}{reduce_first}            for i in range(pb[c], pb[c + 1]):
+{chunk_init}{reduce_first}            for i in range(kb[c], kb[c + 1]):
 {kick_drift}{chunk_store}            gen = barrier(bar, nch, gen)
 {skin_combine}{decide}{step_begin}        for q in range(lacc.shape[1]):
             lacc[c, q] = 0.0
@@ -519,18 +547,21 @@ def team_chunk(c, first, it0, pending, bar, votes, ctl, dmc, pb, wr{extra},
 
 
 @njit(cache=True, parallel=True)
-def advance_team(bar, votes, ctl,
+def advance_team(bar, votes, ctl, mblock_,
                  {args}):
     """``advance_parallel`` with one parallel region per neighbour rebuild instead of two
     per step: the ``nch`` threads run the steps together, meeting at spin barriers
     (``team_chunk``). Requires ``nch`` concurrently running threads: when they do not
-    meet on entry, it returns at once with nothing changed and ``ctl[CTL_FAILED] = 1``."""
+    meet on entry, it returns at once with nothing changed and ``ctl[CTL_FAILED] = 1``.
+    ``mblock_`` is the motion block (n, 8) whose columns ``x``, ``y``, ``vx``, ``vy``, ``w``,
+    ``fx``, ``fy``, ``tq`` are."""
 {bind}    n = x.shape[0]
     nb = bnd_i.shape[0]
     half = 0.5 * dt
     lim = 0.5 * skin
     dmc = np.zeros((nch, {n_skin}))
     pb = split_cost_parallel(nl_start, nl_j, x, y, r, wl_start, even_bounds(n, nch))
+    kb = kick_bounds(pb, n)
     wr = np.zeros((nch, 2), dtype=np.int64)
 {bond_split}    it = 0
     pending = False
@@ -541,7 +572,7 @@ def advance_team(bar, votes, ctl,
             bar[q] = 0
         ctl[CTL_REBUILD] = 0
         for c in prange(nch):
-            team_chunk(c, first, it, pending, bar, votes, ctl, dmc, pb, wr{extra},
+            team_chunk(c, first, it, pending, bar, votes, ctl, mblock_, dmc, pb, kb, wr{extra},
                        {pass_args})
         if ctl[CTL_FAILED] != 0:
             # leave by the loop: a ``return`` here was seen to still apply the half
@@ -555,6 +586,7 @@ def advance_team(bar, votes, ctl,
         t = t0 + (it + 1) * dt
 {skin_combine_d}{rebuild}        if rebuilt:
             pb = split_cost_parallel(nl_start, nl_j, x, y, r, wl_start, pb)
+            kb = kick_bounds(pb, n)
 {bond_split_d}        pending = True
     if ctl[CTL_FAILED] == 0:
 {reduce_last}{last_kick}    return nl_start, nl_j, nl_xi, wl_start, wl_seg, wl_xi
@@ -599,27 +631,35 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
     Every decision to leave is taken from values no thread can change before all have
     read them, so the threads always leave together.
 
-    Unlike ``advance_parallel`` (equal counts), a team thread kicks the disks whose forces
-    it computes (``pb[c] <= i < pb[c + 1]``): with both phases on the same disks, their
-    positions, velocities and forces stay in one core's cache instead of moving between
-    the cores twice per step. Per-disk updates and exact max/min combinations do not
-    depend on which thread makes them, so the results are still those of
-    ``advance_parallel``.
+    Unlike ``advance_parallel`` (equal counts), a team thread kicks mostly the disks whose
+    forces it computes: ``kb[c] <= i < kb[c + 1]``, part of the way from the force split
+    ``pb`` to equal counts (:func:`dem.lists_parallel.kick_bounds`). On ``pb`` itself the
+    positions, velocities and forces would stay in one core's cache, but the chunk with
+    fewer disks would wait for the other's kick at every step; on equal counts the rows
+    in between would move between the cores twice per step. Per-disk updates and exact
+    max/min combinations do not depend on which thread makes them, so the results are
+    still those of ``advance_parallel``.
+
+    In the threads' step loop the values they write (:data:`MOTION_COLUMNS`) are read
+    and written in the motion block ``mblock_`` (n, 8), whose columns the arrays ``x``, ``y``
+    ... passed beside it are (:func:`motion_block_indexing`); the arithmetic is the same,
+    so are the results.
     """
     flat = " ".join(_PAR_ARGS.split())
     # inside a thread ``c`` is its chunk: the combination loop gets its own index
     skin_combine = skin_combine.replace("for c in range(nch):", "for b_ in range(nch):")
     skin_combine = skin_combine.replace("dmc[c, ", "dmc[b_, ")
-    return _TEAM_TEMPLATE.format(
+    src = _TEAM_TEMPLATE.format(
         CTL_IT=CTL_IT, CTL_REBUILD=CTL_REBUILD, CTL_FAILED=CTL_FAILED,
+        MB_CONSTS="".join(f"MB_{name} = {k}\n" for k, name in enumerate(MOTION_COLUMNS)),
         extra=", bs" if bond_split else "",
         targs=_PAR_ARGS.replace("\n", "\n               "),
         args=_PAR_ARGS.replace("\n", "\n                 "),
         pass_args=flat, bind=bind, n_skin=n_skin,
         terrain_motion=_indent(terrain_motion, 8),
         chunk_init=_indent(chunk_init, 12),
-        reduce_first=_indent(reduce_first.replace("c * n // nch", "pb[c]").replace(
-            "(c + 1) * n // nch", "pb[c + 1]"), 12),
+        reduce_first=_indent(reduce_first.replace("c * n // nch", "kb[c]").replace(
+            "(c + 1) * n // nch", "kb[c + 1]"), 12),
         kick_drift=_indent(kick_drift, 16), chunk_store=_indent(chunk_store, 12),
         skin_combine=_indent(skin_combine, 12), decide=_indent(_TEAM_DECIDE, 12),
         step_begin=(_indent("if c == 0:\n" + _indent(step_begin, 4), 8)
@@ -629,6 +669,10 @@ def _team_source(*, bind: str, terrain_motion: str, chunk_init: str, reduce_firs
         skin_combine_d=_indent(skin_combine, 8), rebuild=_indent(rebuild, 8),
         reduce_last=_indent(reduce_last, 8), acc_reduce=_indent(acc_reduce, 12),
         last_kick=_indent(last_kick, 8))
+    # the threads' step loop works on the motion block; advance_team's own code (the
+    # rebuilds between regions, the closing half kick) on the column views
+    cut = src.index("@njit(cache=True, parallel=True)\ndef advance_team(")
+    return motion_block_indexing(src[:cut]) + src[cut:]
 
 
 def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
@@ -754,7 +798,7 @@ def generate_source(effects: list[Any], scene: Any) -> tuple[str, KernelLayout]:
     src = f'''"""Generated by dem.kernel for effects: {", ".join(sorted(names)) or "(none)"}. Do not edit."""
 import numpy as np
 from numba import njit, prange
-from dem.lists_parallel import build_pair_list_parallel, build_wall_list_parallel, even_bounds, split_cost_parallel, transfer_history_parallel
+from dem.lists_parallel import build_pair_list_parallel, build_wall_list_parallel, even_bounds, kick_bounds, split_cost_parallel, transfer_history_parallel
 from dem.neighbours import build_pair_list, build_wall_list, no_pair_list, transfer_history
 from dem.spin_barrier import barrier, rendezvous
 {imports}

@@ -47,6 +47,43 @@ def even_bounds(n, nch):
     return b
 
 
+#: where the team kernel's threads split their kicks: this fraction (numerator,
+#: denominator) of the way from the force split ``pb`` to equal counts of disks
+KICK_SHIFT = (2, 5)
+
+
+@njit(cache=True)
+def kick_bounds(pb, n, num=KICK_SHIFT[0], den=KICK_SHIFT[1]):
+    """The team kernel's kick ranges: ``num / den`` (default :data:`KICK_SHIFT`) of the
+    way from the force split ``pb`` to equal counts of the ``n`` disks, rounded down; the
+    ranges still cover the disks once, in order (``0 <= num <= den``).
+
+    ``pb`` balances the force phases, which cost per pair; a kick costs per disk, so on
+    ``pb`` the chunk with the fewer, busier disks waits for the other's kick at every
+    step (bench_kink, N = 1,116: 476 and 640 disks). Kicking on equal counts instead
+    would move the rows between the threads' ranges to the other core and back at each
+    step; part of the way is best. Measured with the team kernel on bench_kink
+    (interleaved rounds of 1,000 steps against ``pb``, ``docs/scaling.md``, session 8):
+    0.25, 0.4, 0.5 and 1 of the way gave +4.6 %, +6.0 %, +3.5 % and −5.2 % at N = 1,116,
+    and 0.4 gave +3.4 % at 400 disks and +0.6 % at 4,000. A disk's kick does
+    not depend on the thread that makes it, so neither do the results.
+
+    Examples
+    --------
+    >>> kick_bounds(np.array([0, 476, 1116]), 1116).tolist()
+    [0, 508, 1116]
+    >>> kick_bounds(np.array([0, 476, 1116]), 1116, 0, 1).tolist()  # the force split
+    [0, 476, 1116]
+    """
+    if not (den > 0 and 0 <= num <= den):
+        raise ValueError("kick_bounds: the shift num / den must lie in [0, 1] (den > 0)")
+    nch = pb.shape[0] - 1
+    kb = np.empty(nch + 1, dtype=np.int64)
+    for c in range(nch + 1):
+        kb[c] = ((den - num) * pb[c] + num * (c * n // nch)) // den
+    return kb
+
+
 @njit(cache=True)
 def check_bounds(bounds, n):
     """Refuse thread ranges that do not cover the ``n`` disks once, in order.

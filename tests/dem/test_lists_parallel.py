@@ -9,9 +9,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dem.lists_parallel import (
+    KICK_SHIFT,
     build_pair_list_parallel,
     build_wall_list_parallel,
+    check_bounds,
     even_bounds,
+    kick_bounds,
     split_cost_parallel,
     transfer_history_parallel,
 )
@@ -98,3 +101,25 @@ def test_bad_bounds_are_refused(bounds):
         build_pair_list_parallel(x, np.zeros(5), r, 0.1, b)
     with pytest.raises(ValueError, match="bounds"):
         build_wall_list_parallel(x, np.zeros(5), r, 0.1, np.zeros((0, 14)), b)
+
+
+@given(n=st.integers(0, 5000), cuts=st.lists(st.floats(0, 1), min_size=0, max_size=3),
+       num=st.integers(0, 7))
+def test_kick_bounds_lie_between_the_force_split_and_equal_counts(n, cuts, num):
+    # any force split: the kick ranges cover the disks once, in order, each bound between
+    # the force split's and the even split's (rounded down), at both ends of the shift
+    pb = np.array([0, *sorted(int(f * n) for f in cuts), n], dtype=np.int64)
+    nch = pb.shape[0] - 1
+    even = even_bounds(n, nch)
+    kb = kick_bounds(pb, n, num, 7)
+    check_bounds(kb, n)
+    assert np.all(kb >= np.minimum(pb, even)) and np.all(kb <= np.maximum(pb, even))
+    assert kick_bounds(pb, n, 0, 7).tolist() == pb.tolist()
+    assert kick_bounds(pb, n, 7, 7).tolist() == even.tolist()
+    assert kick_bounds(pb, n).tolist() == kick_bounds(pb, n, *KICK_SHIFT).tolist()
+
+
+@pytest.mark.parametrize("num, den", [(-1, 5), (6, 5), (0, 0)])
+def test_kick_bounds_refuse_a_shift_outside_0_1(num, den):
+    with pytest.raises(ValueError, match="num / den must lie in"):
+        kick_bounds(np.array([0, 3, 10]), 10, num, den)

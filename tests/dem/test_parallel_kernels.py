@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import dem
+from dem.kernel import MOTION_COLUMNS
 from dem.spin_barrier import BAR_SIZE, barrier, rendezvous
 
 pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
@@ -68,6 +69,39 @@ def test_two_threads_agree_with_serial_to_rounding(kink):
         scale = np.max(np.abs(serial.state[k]))
         assert np.max(np.abs(team.state[k] - serial.state[k])) <= 1e-9 * scale, k
     assert team.state["status"][3] == serial.state["status"][3]
+
+
+def test_team_state_arrays_are_columns_of_its_motion_block(kink):
+    # the team kernel's threads read and write x ... tq in one (n, 8) block (one row per
+    # disk); the engine's arrays of those names are its columns, before and after steps
+    team = dem.Engine(kink, threads=2, sync="team")
+    block = team._team[3]
+    assert block.shape == (kink.n_particles, len(MOTION_COLUMNS))
+    for _ in range(2):
+        for k, name in enumerate(MOTION_COLUMNS):
+            assert np.shares_memory(team.state[name], block), name
+            assert np.array_equal(team.state[name], block[:, k]), name
+        team.advance(50)
+    regions = dem.Engine(kink, threads=2, sync="regions")
+    assert all(regions.state[name].flags["C_CONTIGUOUS"] for name in MOTION_COLUMNS)
+
+
+def test_team_resumes_from_a_checkpoint_bit_identically(kink, tmp_path):
+    # restore fills the motion block's columns instead of replacing the arrays: a resumed
+    # team run is the uninterrupted one, bit for bit
+    whole = dem.Engine(kink, threads=2, sync="team")
+    whole.advance(300)
+    whole.advance(400)
+    first = dem.Engine(kink, threads=2, sync="team")
+    first.advance(300)
+    path = first.checkpoint(tmp_path / "team.npz")
+    resumed = dem.Engine(kink, threads=2, sync="team")
+    resumed.restore(path)
+    assert all(np.shares_memory(resumed.state[name], resumed._team[3])
+               for name in MOTION_COLUMNS)
+    resumed.advance(400)
+    assert resumed.state["status"][3] > first.state["status"][3]  # rebuilt after resuming
+    assert _same(resumed, whole) == []
 
 
 def test_team_with_bonds_breaking_is_bit_identical_to_regions():
