@@ -3,7 +3,9 @@
 * a Numba ``prange`` region over the threads with (almost) empty bodies, passing 1 and
   40 arrays (the regions kernel, ``advance_parallel``, opens two per step and passes ~45);
 * one spin barrier of :mod:`dem.spin_barrier` inside one open region (the team kernel,
-  ``advance_team``, meets at two per step);
+  ``advance_team``, meets at two per step), and the same barrier as it was before
+  session 8, with the arrivals and the generation on one cache line and the arrivals
+  reset by the last thread to arrive;
 * the work the chunked kernel adds: bench_kink (``--n`` disks) stepped by the serial
   kernel and by the regions kernel with two chunks run on *one* thread.
 
@@ -21,7 +23,8 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from dem.spin_barrier import BAR_SIZE, barrier, rendezvous
+from dem.spin_barrier import BAR_SIZE, atomic_add, barrier, rendezvous
+from dem.spin_barrier import _wait_while_equal as wait_while_equal
 
 _NAMES = [f"a{k}" for k in range(40)]
 _SRC = f"""
@@ -58,6 +61,34 @@ def _team_body(c, nth, bar, a, reps):
 def team(a, reps, bar, nth):
     for c in prange(nth):
         _team_body(c, nth, bar, a, reps)
+
+
+@njit
+def _barrier_one_line(bar, nth, gen):
+    # the barrier before session 8: arrivals bar[3] and generation bar[4] on one line
+    if atomic_add(bar, 3, 1) == nth - 1:
+        bar[3] = 0
+        atomic_add(bar, 4, 1)
+    else:
+        wait_while_equal(bar, 4, gen)
+    return gen + 1
+
+
+@njit
+def _team_body_one_line(c, nth, bar, a, reps):
+    if not rendezvous(bar, nth, True):
+        a[c] = -1.0
+        return
+    gen = 0
+    for _ in range(reps):
+        a[c] += 1.0
+        gen = _barrier_one_line(bar, nth, gen)
+
+
+@njit(parallel=True)
+def team_one_line(a, reps, bar, nth):
+    for c in prange(nth):
+        _team_body_one_line(c, nth, bar, a, reps)
 
 
 def chunk_overhead(n: int, steps: int = 4000, repeats: int = 5) -> tuple[float, float]:
@@ -97,11 +128,14 @@ def main() -> None:
     regions1(arrs[0], 10, nth)
     regions40(*arrs, 10, nth)
     team(arrs[0], 10, bar, nth)
+    bar[:] = 0
+    team_one_line(arrs[0], 10, bar, nth)
     res: dict[str, float] = {}
     for _ in range(3):
         for name, fn in (("region, 1 array", lambda: regions1(arrs[0], reps, nth)),
                          ("region, 40 arrays", lambda: regions40(*arrs, reps, nth)),
-                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth))):
+                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth)),
+                         ("  one-line slots", lambda: team_one_line(arrs[0], reps, bar, nth))):
             bar[:] = 0
             t0 = time.perf_counter()
             fn()

@@ -11,9 +11,14 @@ The primitives are Numba intrinsics emitting LLVM atomics on elements of an ``in
 array (sequentially consistent read-modify-write, acquire loads), so the kernel that
 uses them stays cacheable (no ``ctypes`` pointers): ``sched_yield`` is called by symbol.
 
-Barrier state ``bar`` (``int64``, length :data:`BAR_SIZE`, zeroed before each region):
-``bar[0]`` arrivals of the current barrier, ``bar[1]`` its generation, ``bar[2]`` the
-threads that have arrived in the region (:func:`rendezvous`, ``-1`` once abandoned).
+Barrier state ``bar`` (``int64``, length :data:`BAR_SIZE`, zeroed before each region),
+three slots a cache line (8 elements) apart: ``bar[ARRIVALS]`` the arrivals at all the
+barriers so far, ``bar[GENERATION]`` the barriers completed, ``bar[ARRIVED]`` the threads
+that have arrived in the region (:func:`rendezvous`, ``-1`` once abandoned). With the
+arrivals and the generation on one line, the last thread to arrive had to take that line
+back from the threads polling it for each of its writes; apart, and with the arrivals
+counted on instead of reset, the team kernel ran 1.0–2.3 % faster at N = 1e3 (medians of
+30 interleaved rounds, faster in 21 and 29 of them; ``docs/scaling.md``, session 8).
 """
 
 from __future__ import annotations
@@ -25,8 +30,9 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.core.extending import intrinsic
 
-#: length of a barrier state array
-BAR_SIZE = 8
+#: the slots of a barrier state array (one cache line apart) and its length
+ARRIVALS, GENERATION, ARRIVED = 0, 8, 16
+BAR_SIZE = 24
 #: pause-instruction spins before a waiting thread starts yielding its core
 SPINS_BEFORE_YIELD = 2000
 #: yields after which :func:`rendezvous` gives up (the threads do not run concurrently)
@@ -185,12 +191,11 @@ def barrier(bar, nth, gen):
     >>> barrier(bar, 1, 0)   # one thread: returns at once
     1
     """
-    if atomic_add(bar, 0, 1) == nth - 1:
-        # the last to arrive resets the count for the next barrier, then releases all
-        bar[0] = 0
-        atomic_add(bar, 1, 1)
+    if (atomic_add(bar, ARRIVALS, 1) + 1) % nth == 0:
+        # the last to arrive releases all (the arrivals count on: nothing to reset)
+        atomic_add(bar, GENERATION, 1)
     else:
-        _wait_while_equal(bar, 1, gen)
+        _wait_while_equal(bar, GENERATION, gen)
     return gen + 1
 
 
@@ -213,15 +218,15 @@ def rendezvous(bar, nth, limited):
     True
     """
     while True:
-        v = atomic_load(bar, 2)
+        v = atomic_load(bar, ARRIVED)
         if v < 0:
             return False
-        if atomic_cas(bar, 2, v, v + 1):
+        if atomic_cas(bar, ARRIVED, v, v + 1):
             break
     spins = 0
     yields = 0
     while True:
-        v = atomic_load(bar, 2)
+        v = atomic_load(bar, ARRIVED)
         if v == nth:
             return True
         if v < 0:
@@ -232,5 +237,5 @@ def rendezvous(bar, nth, limited):
         elif not limited or yields < RENDEZVOUS_YIELDS:
             sched_yield()
             yields += 1
-        elif atomic_cas(bar, 2, v, -1):
+        elif atomic_cas(bar, ARRIVED, v, -1):
             return False

@@ -16,7 +16,7 @@ import pytest
 
 import dem
 from dem.kernel import MOTION_COLUMNS
-from dem.spin_barrier import BAR_SIZE, barrier, rendezvous
+from dem.spin_barrier import ARRIVED, BAR_SIZE, barrier, rendezvous
 
 pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
                                 reason="needs NUMBA_NUM_THREADS >= 2")
@@ -194,7 +194,7 @@ def test_spin_barrier_orders_the_threads():
         _team_count(bar, out, 10, 2)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     # run in turn on one thread, the region is abandoned by both iterations
-    assert out.tolist() == [-1, -1] and bar[2] == -1
+    assert out.tolist() == [-1, -1] and bar[ARRIVED] == -1
 
 
 def test_run_passes_and_records_the_synchronisation():
