@@ -47,48 +47,33 @@ def regions1(a, reps, nth):
 
 
 @njit
-def _team_body(c, nth, bar, a, reps):
+def _team_body(c, nth, bar, a, reps, barrier_fn):
     if not rendezvous(bar, nth, True):
         a[c] = -1.0
         return
     gen = 0
     for _ in range(reps):
         a[c] += 1.0
-        gen = barrier(bar, nth, gen)
+        gen = barrier_fn(bar, nth, gen)
 
 
 @njit(parallel=True)
-def team(a, reps, bar, nth):
+def team(a, reps, bar, nth, barrier_fn):
     for c in prange(nth):
-        _team_body(c, nth, bar, a, reps)
+        _team_body(c, nth, bar, a, reps, barrier_fn)
 
 
 @njit
-def _barrier_one_line(bar, nth, gen):
-    # the barrier before session 8: arrivals bar[3] and generation bar[4] on one line
-    if atomic_add(bar, 3, 1) == nth - 1:
-        bar[3] = 0
-        atomic_add(bar, 4, 1)
+def barrier_one_line(bar, nth, gen):
+    """The barrier before session 8: arrivals ``bar[0]`` and generation ``bar[1]`` on one
+    cache line (a 16-byte aligned array keeps them together), the arrivals reset by the
+    last thread to arrive."""
+    if atomic_add(bar, 0, 1) == nth - 1:
+        bar[0] = 0
+        atomic_add(bar, 1, 1)
     else:
-        wait_while_equal(bar, 4, gen)
+        wait_while_equal(bar, 1, gen)
     return gen + 1
-
-
-@njit
-def _team_body_one_line(c, nth, bar, a, reps):
-    if not rendezvous(bar, nth, True):
-        a[c] = -1.0
-        return
-    gen = 0
-    for _ in range(reps):
-        a[c] += 1.0
-        gen = _barrier_one_line(bar, nth, gen)
-
-
-@njit(parallel=True)
-def team_one_line(a, reps, bar, nth):
-    for c in prange(nth):
-        _team_body_one_line(c, nth, bar, a, reps)
 
 
 def chunk_overhead(n: int, steps: int = 4000, repeats: int = 5) -> tuple[float, float]:
@@ -127,15 +112,16 @@ def main() -> None:
     bar = np.zeros(BAR_SIZE, dtype=np.int64)
     regions1(arrs[0], 10, nth)
     regions40(*arrs, 10, nth)
-    team(arrs[0], 10, bar, nth)
+    team(arrs[0], 10, bar, nth, barrier)
     bar[:] = 0
-    team_one_line(arrs[0], 10, bar, nth)
+    team(arrs[0], 10, bar, nth, barrier_one_line)
     res: dict[str, float] = {}
     for _ in range(3):
         for name, fn in (("region, 1 array", lambda: regions1(arrs[0], reps, nth)),
                          ("region, 40 arrays", lambda: regions40(*arrs, reps, nth)),
-                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth)),
-                         ("  one-line slots", lambda: team_one_line(arrs[0], reps, bar, nth))):
+                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth, barrier)),
+                         ("  one-line slots",
+                          lambda: team(arrs[0], reps, bar, nth, barrier_one_line))):
             bar[:] = 0
             t0 = time.perf_counter()
             fn()

@@ -7,7 +7,7 @@ team kernel therefore reads and writes the values its threads write (x, y, vx, v
 fy, tq) in one (n, 8) *motion block* (``dem.kernel.MOTION_COLUMNS``). This script
 measures that choice against the alternatives, with the generated source rewritten:
 
-- ``team, arrays``: every ``mblock_[i, MB_x]`` back to ``x[i]`` (the kernel before the block);
+- ``team, arrays``: every ``mblock_[i, MB_x]`` back to ``x[i]`` (the kernel without the block);
 - ``team, motion block``: the kernel as it is;
 - ``team, 16-column block``: all 16 per-disk arrays of the kick and the force phase
   (the motion block's 8 and r, m, inv_m, inv_I, ref_x, ref_y, wref_x, wref_y) in one

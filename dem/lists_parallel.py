@@ -62,10 +62,10 @@ def kick_bounds(pb, n, num=KICK_SHIFT[0], den=KICK_SHIFT[1]):
     ``pb`` the chunk with the fewer, busier disks waits for the other's kick at every
     step (bench_kink, N = 1,116: 476 and 640 disks). Kicking on equal counts instead
     would move the rows between the threads' ranges to the other core and back at each
-    step; part of the way is best. Measured with the team kernel on bench_kink
-    (interleaved rounds of 1,000 steps against ``pb``, ``docs/scaling.md``, session 8):
-    0.25, 0.4, 0.5 and 1 of the way gave +4.6 %, +6.0 %, +3.5 % and −5.2 % at N = 1,116,
-    and 0.4 gave +3.4 % at 400 disks and +0.6 % at 4,000. A disk's kick does
+    step; part of the way is best. ``python benchmarks/bench_kick_split.py`` (team kernel,
+    bench_kink, N = 1,116, 30 interleaved rounds of 1,000 steps, median against ``pb``):
+    1/5, 2/5, 3/5 and all of the way gave +2.6 %, +4.3 %, +3.0 % and −3.3 %
+    (``docs/scaling.md``, session 8, also for 400 and 4,000 disks). A disk's kick does
     not depend on the thread that makes it, so neither do the results.
 
     Examples

@@ -103,6 +103,7 @@ def test_bad_bounds_are_refused(bounds):
         build_wall_list_parallel(x, np.zeros(5), r, 0.1, np.zeros((0, 14)), b)
 
 
+@settings(deadline=None)  # the first example compiles kick_bounds
 @given(n=st.integers(0, 5000), cuts=st.lists(st.floats(0, 1), min_size=0, max_size=3),
        num=st.integers(0, 7))
 def test_kick_bounds_lie_between_the_force_split_and_equal_counts(n, cuts, num):
