@@ -4,9 +4,11 @@ Pair lists are *half* lists: entry ``k`` in ``nl_start[i] <= k < nl_start[i + 1]
 holds a neighbour ``j > i`` whose surface lies within ``skin`` of disk ``i``'s
 (``|x_i - x_j| < r_i + r_j + skin``), rows in ascending ``j``.  The engine rebuilds
 the pair list when some disk's displacement since the last build, less a common drift
-(the centre of the displacements' bounding box), exceeds ``skin / 2``, and the wall
-list when some disk's absolute displacement plus the terrain's own does, so no contact
-can be missed between rebuilds (:data:`dem.kernel.REBUILD_SRC`).  Because rows are
+(the centre of the displacements' bounding box), exceeds ``skin / 2`` (both disks of a
+pair move), and the wall list when some disk's absolute displacement plus the terrain's
+own exceeds ``skin`` (a disk's wall list holds every segment within ``r_i + skin``, and
+only the disk and the terrain move), so no contact can be missed between rebuilds
+(:data:`dem.kernel.REBUILD_SRC`, :data:`dem.kernel.WALL_STALE`).  Because rows are
 sorted and entries out of contact carry no history, *when* the lists are rebuilt does
 not change a serial run by a single bit.
 

@@ -172,6 +172,41 @@ def test_fast_disk_violating_the_skin_still_collides(skin_per_step):
     assert ref.meta["neighbour_rebuilds"] < steps_before / 4  # default skin: ~1 in 19 steps
 
 
+# impact_wall: a disk at 5 m/s hits the floor obliquely, 3.9e-4 m per step. The wall list
+# holds the segments within r + skin and only the disk moves, so it must be rebuilt when
+# the disk has moved more than the whole skin (dem.kernel.WALL_STALE): with a skin of
+# half a step's displacement or less, at every step before the impact. The impact must be
+# the one of the default skin, bit for bit.
+@pytest.mark.parametrize("skin_per_step", [0.004, 0.5])
+def test_fast_disk_violating_the_wall_skin_still_hits_the_floor(skin_per_step):
+    speed = 5.0
+    base = dem.load_scene("impact_wall", speed=speed, duration=0.1)
+    fast = dem.load_scene("impact_wall", speed=speed, duration=0.1,
+                          run__skin=skin_per_step * speed * base.dt)
+    ref = dem.run(base, progress=False)
+    res = dem.run(fast, progress=False)
+    assert ref.series["py"][-1] > 0.0  # it bounced
+    for k in ("px", "py", "kinetic", "elastic", "dissipated", "terrain_fy"):
+        assert np.array_equal(res.series[k], ref.series[k]), k
+    n_steps = round(0.1 / fast.dt)
+    assert res.meta["wall_rebuilds"] >= n_steps - 1  # it moves > skin every step
+    assert ref.meta["wall_rebuilds"] < n_steps / 20
+
+
+def test_wall_list_is_rebuilt_only_after_a_whole_skin():
+    # free fall, no contacts: the wall list is stale once a disk has fallen more than the
+    # whole skin since the last build (the segments do not move), so the rebuilds come
+    # every skin of fall (plus at most one step's overshoot), not every half skin
+    scene = dem.load_scene("free_fall")
+    res = dem.run(scene, progress=False)
+    g = scene.effects["gravity"].values["g"]
+    t = scene.run.duration
+    fall = 0.5 * g * t**2  # from rest
+    overshoot = g * t * scene.dt  # the most a disk moves in one step
+    assert fall / (scene.skin + overshoot) - 1 <= res.meta["wall_rebuilds"]
+    assert res.meta["wall_rebuilds"] <= fall / scene.skin + 1 < 2 * fall / scene.skin - 1
+
+
 # ----------------------------------------------------------------- rebuild schedule
 def test_sorted_rows():
     rng = np.random.default_rng(3)
