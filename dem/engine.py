@@ -301,6 +301,8 @@ class Engine:
                 "running concurrently); continuing with sync = 'regions'",
                 RuntimeWarning, stacklevel=2)
             self.sync = "regions"
+            for name in MOTION_COLUMNS:  # separate arrays again, as the regions kernel has
+                s[name] = s[name].copy()
             fn, args = self._kernel_call(n_steps)
             out = fn(*args)
         (s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"]) = out

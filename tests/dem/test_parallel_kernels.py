@@ -153,6 +153,8 @@ def test_team_falls_back_when_threads_do_not_meet(kink, monkeypatch):
     real(numba.config.NUMBA_NUM_THREADS)
     assert eng.sync == "regions" and eng.step == 200
     assert _same(eng, ref) == []
+    # the regions kernel runs on separate arrays, not on the motion block's columns
+    assert all(eng.state[name].flags["C_CONTIGUOUS"] for name in MOTION_COLUMNS)
 
 
 def test_sync_errors():
