@@ -39,19 +39,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import profile_team_phases as ptp  # noqa: E402
+from profile_block_layout import WIDE_COLUMNS  # noqa: E402
 
-_SRC = '''
-import numpy as np
-from numba import njit, prange
-from dem.spin_barrier import barrier, rendezvous
+from dem.kernel import block_indexing  # noqa: E402
 
-
-@njit
-def kick(lo, hi, kk, dt, a, ref_c, status, out, c):
-    # the team kernel's kick over rows a[0] ... a[15] (x, y, vx, vy, w, fx, fy, tq, r, m,
-    # inv_m, inv_I, ref_x, ref_y, wref_x, wref_y)
-    x = a[0]; y = a[1]; vx = a[2]; vy = a[3]; w = a[4]; fx = a[5]; fy = a[6]; tq = a[7]
-    inv_m = a[10]; inv_I = a[11]; ref_x = a[12]; ref_y = a[13]; wref_x = a[14]; wref_y = a[15]
+#: the team kernel's kick loop over the per-disk arrays, by name (``WIDE_COLUMNS``)
+_KICK_LOOP = '''
     dm_ = 0.0; dw_ = 0.0; b0_ = np.inf; b1_ = -np.inf; b2_ = np.inf; b3_ = -np.inf
     for i_ in range(lo, hi):
         i = np.uint64(i_)
@@ -79,39 +72,23 @@ def kick(lo, hi, kk, dt, a, ref_c, status, out, c):
             dw_ = dd
     out[c, 0] = dm_; out[c, 1] = dw_; out[c, 2] = b0_; out[c, 3] = b1_
     out[c, 4] = b2_; out[c, 5] = b3_
+'''
+
+_SRC = '''
+import numpy as np
+from numba import njit, prange
+from dem.spin_barrier import barrier, rendezvous
 
 
 @njit
-def kick_block(lo, hi, kk, dt, D, ref_c, status, out, c):
-    # the same loop on one (n, 16) block, columns in the order of kick's rows
-    dm_ = 0.0; dw_ = 0.0; b0_ = np.inf; b1_ = -np.inf; b2_ = np.inf; b3_ = -np.inf
-    for i_ in range(lo, hi):
-        i = np.uint64(i_)
-        D[i, 2] += kk * D[i, 5] * D[i, 10]
-        D[i, 3] += kk * D[i, 6] * D[i, 10]
-        D[i, 4] += kk * D[i, 7] * D[i, 11]
-        D[i, 0] += dt * D[i, 2]
-        D[i, 1] += dt * D[i, 3]
-        if not np.isfinite(D[i, 0] + D[i, 1] + D[i, 2] + D[i, 3]):
-            if status[0] == 0:
-                status[0] = 1
-                status[1] = i
-        ddx = D[i, 0] - D[i, 12]
-        ddy = D[i, 1] - D[i, 13]
-        b0_ = min(b0_, ddx); b1_ = max(b1_, ddx); b2_ = min(b2_, ddy); b3_ = max(b3_, ddy)
-        ddx -= ref_c[0]
-        ddy -= ref_c[1]
-        dd = ddx * ddx + ddy * ddy
-        if dd > dm_:
-            dm_ = dd
-        ddx = D[i, 0] - D[i, 14]
-        ddy = D[i, 1] - D[i, 15]
-        dd = ddx * ddx + ddy * ddy
-        if dd > dw_:
-            dw_ = dd
-    out[c, 0] = dm_; out[c, 1] = dw_; out[c, 2] = b0_; out[c, 3] = b1_
-    out[c, 4] = b2_; out[c, 5] = b3_
+def kick(lo, hi, kk, dt, a, ref_c, status, out, c):
+    # the kick over the rows a[k] of the arrays WIDE_COLUMNS[k]
+''' + "".join(f"    {name} = a[{k}]\n" for k, name in enumerate(WIDE_COLUMNS)) + _KICK_LOOP + '''
 
+@njit
+def kick_block(lo, hi, kk, dt, D, ref_c, status, out, c):
+    # the same loop on one (n, 16) block, D[i, k] for WIDE_COLUMNS[k]
+''' + block_indexing(_KICK_LOOP, WIDE_COLUMNS, "D") + '''
 
 @njit
 def body(c, nth, bar, reps, lo, hi, a, block, ref_c, status, out, tw):

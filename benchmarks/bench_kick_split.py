@@ -67,13 +67,7 @@ def main() -> None:
         mod, rdtsc = _variant(eng.kernel_path, folder, num)
         tw = np.zeros((2, 8), dtype=np.int64)
 
-        def call(k, mod=mod, eng=eng, tw=tw):
-            s = eng.state
-            out = mod.advance_team(tw, *eng._team, *eng._advance_args(k), 2, *eng._buf)
-            s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
-            eng.step += int(s["status"][5])
-            eng.t = eng.step * eng.dt
-
+        call = ptp.team_caller(mod, eng, tw)
         calls[num], counters[num], engines[num] = call, tw, eng
     serial = dem.Engine(scene)
     serial.advance(20)

@@ -39,7 +39,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import profile_team_phases as ptp  # noqa: E402
 
-from dem.kernel import MOTION_COLUMNS  # noqa: E402
+from dem.kernel import MOTION_COLUMNS, block_indexing  # noqa: E402
 
 #: the 16-column variant: the motion block's columns, then the read-only per-disk arrays
 WIDE_COLUMNS = MOTION_COLUMNS + ("r", "m", "inv_m", "inv_I", "ref_x", "ref_y", "wref_x",
@@ -55,8 +55,7 @@ def to_arrays(src: str) -> str:
 
 def to_block(src: str, columns: tuple[str, ...]) -> str:
     """``src`` with every ``name[index]`` of ``columns`` written ``wb[index, k]``."""
-    pat = re.compile(r"(?<![\w.])(" + "|".join(columns) + r")\[([^\[\]]+)\]")
-    return pat.sub(lambda mo: f"wb[{mo.group(2)}, {columns.index(mo.group(1))}]", src)
+    return block_indexing(src, columns, "wb")
 
 
 def block_of(eng, columns: tuple[str, ...]) -> np.ndarray:
@@ -96,13 +95,6 @@ def _variant(path: str, folder: Path, name: str, layout: str):
     return ptp.load_profiled(src, folder, name)
 
 
-def _store(eng, out, steps: int) -> None:
-    s = eng.state
-    s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
-    eng.step += steps
-    eng.t = eng.step * eng.dt
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=1000)
@@ -130,19 +122,11 @@ def main() -> None:
             for col in MOTION_COLUMNS:
                 eng.state[col] = eng.state[col].copy()
         lead = (block_of(eng, WIDE_COLUMNS), tw) if layout == "wide" else (tw,)
-
-        def call(k, mod=mod, eng=eng, lead=lead):
-            out = mod.advance_team(*lead, *eng._team, *eng._advance_args(k), 2, *eng._buf)
-            _store(eng, out, int(eng.state["status"][5]))
-
-        calls[name], counters[name], engines[name] = call, tw, eng
+        calls[name], counters[name], engines[name] = ptp.team_caller(mod, eng, *lead), tw, eng
         if layout == "motion":
             ser = dem.Engine(scene)
             ser_block = dem.Engine(scene)
-            blk = block_of(ser_block, MOTION_COLUMNS)
-
-            def call_block(k, mod=mod, eng=ser_block, blk=blk):
-                _store(eng, mod.advance(blk, *eng._advance_args(k)), k)
+            call_block = ptp.serial_caller(mod, ser_block, block_of(ser_block, MOTION_COLUMNS))
 
     serial = {"arrays": ser.advance, "motion block": call_block}
     for c in list(calls.values()) + list(serial.values()):

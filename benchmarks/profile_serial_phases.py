@@ -52,12 +52,7 @@ def main() -> None:
         tw = np.zeros(2, dtype=np.int64)
         s = eng.state
 
-        def call(k: int) -> None:
-            out = mod.advance(tw, *eng._advance_args(k))
-            s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
-            eng.step += k
-            eng.t = eng.step * eng.dt
-
+        call = ptp.serial_caller(mod, eng, tw)
         call(20)
         hz = ptp.tsc_hz(rdtsc)
         best, best_tw = ptp.best_of(call, tw, a.steps, a.repeats)

@@ -87,16 +87,31 @@ def load_profiled(src: str, folder: Path, name: str):
     return mod, rb_rdtsc.rdtsc
 
 
-def team_caller(mod, eng, counters: np.ndarray):
-    """``call(k)``: ``k`` steps of ``eng`` through the patched ``mod.advance_team``, which
-    takes the cycle-counter array ``counters`` as its first argument."""
+def _store(eng, out, steps: int) -> None:
+    """Take a patched kernel's returned lists and ``steps`` steps into ``eng``."""
     s = eng.state
+    s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
+    eng.step += steps
+    eng.t = eng.step * eng.dt
+
+
+def team_caller(mod, eng, *lead):
+    """``call(k)``: ``k`` steps of ``eng`` through the patched ``mod.advance_team``, which
+    takes the arrays ``lead`` (cycle counters ...) before its own arguments."""
 
     def call(k: int) -> None:
-        out = mod.advance_team(counters, *eng._team, *eng._advance_args(k), 2, *eng._buf)
-        s["nl_start"], s["nl_j"], s["nl_xi"], s["wl_start"], s["wl_seg"], s["wl_xi"] = out
-        eng.step += int(s["status"][5])
-        eng.t = eng.step * eng.dt
+        out = mod.advance_team(*lead, *eng._team, *eng._advance_args(k), 2, *eng._buf)
+        _store(eng, out, int(eng.state["status"][5]))
+
+    return call
+
+
+def serial_caller(mod, eng, *lead):
+    """``call(k)``: ``k`` steps of ``eng`` through the patched serial ``mod.advance``, which
+    takes the arrays ``lead`` before its own arguments."""
+
+    def call(k: int) -> None:
+        _store(eng, mod.advance(*lead, *eng._advance_args(k)), k)
 
     return call
 

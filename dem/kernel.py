@@ -483,7 +483,22 @@ def _team_eligible(step_begin: str, post: str) -> bool:
 #: of the columns of its motion block ``mblock_`` (one 64-byte row per disk; the engine's
 #: arrays of these names are then views of its columns)
 MOTION_COLUMNS = ("x", "y", "vx", "vy", "w", "fx", "fy", "tq")
-_MOTION_INDEXED = re.compile(r"(?<![\w.])(" + "|".join(MOTION_COLUMNS) + r")\[([^\[\]]+)\]")
+
+
+def block_indexing(src: str, columns: tuple[str, ...], block: str, column: str = "{k}") -> str:
+    """``src`` with each ``name[index]`` of an array named in ``columns`` written
+    ``block[index, column]``, ``column`` formatted with the array's ``name`` and its
+    position ``k`` in ``columns`` (an index holding brackets itself is left as it is).
+
+    Examples
+    --------
+    >>> block_indexing("x[i] + r[j] * y[i]", ("x", "y"), "D")
+    'D[i, 0] + r[j] * D[i, 1]'
+    """
+    pat = re.compile(r"(?<![\w.])(" + "|".join(columns) + r")\[([^\[\]]+)\]")
+    return pat.sub(lambda mo: f"{block}[{mo.group(2)}, "
+                              f"{column.format(name=mo.group(1), k=columns.index(mo.group(1)))}]",
+                   src)
 
 
 def motion_block_indexing(src: str) -> str:
@@ -504,7 +519,7 @@ def motion_block_indexing(src: str) -> str:
     >>> motion_block_indexing("vx[i] += kick * fx[i] * inv_m[i]")
     'mblock_[i, MB_vx] += kick * mblock_[i, MB_fx] * inv_m[i]'
     """
-    return _MOTION_INDEXED.sub(lambda mo: f"mblock_[{mo.group(2)}, MB_{mo.group(1)}]", src)
+    return block_indexing(src, MOTION_COLUMNS, "mblock_", "MB_{name}")
 
 
 _TEAM_TEMPLATE = '''CTL_IT, CTL_REBUILD, CTL_FAILED = {CTL_IT}, {CTL_REBUILD}, {CTL_FAILED}
