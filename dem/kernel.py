@@ -90,8 +90,10 @@ PAR_REDUCE_PF = ("        for q in range(pfb.shape[2]):\n"
 #: so a segment not in it can come into contact (distance < r_i) only after their
 #: displacements add up to more than the whole skin: the list stays complete while
 #: |d_i| + |terrain offset| <= skin (not skin / 2 as for pairs, where both disks move).
-#: On bench_kink this halves the wall rebuilds (188 -> 94 in 24,000 steps at N = 1,116;
-#: results bit for bit the same, as for any rebuild schedule).
+#: On bench_kink this halves the wall rebuilds (188 -> 94 in 24,000 steps at N = 1,116,
+#: benchmarks/bench_team_changes.py). Serial results stay bit for bit the same, as for any
+#: rebuild schedule; the 2-thread kernels' chunk split counts wall candidates, so theirs
+#: move at rounding level.
 #: when each list is stale (the accumulators of SKIN_ACC, ``tdx, tdy`` the terrain offset)
 WALL_STALE = "np.sqrt(dwmax) + np.sqrt((tdx - ref_t[0]) ** 2 + (tdy - ref_t[1]) ** 2) > skin"
 PAIR_STALE = "np.sqrt(dmax) > lim"

@@ -16,9 +16,10 @@ three slots a cache line (8 elements) apart: ``bar[ARRIVALS]`` the arrivals at a
 barriers so far, ``bar[GENERATION]`` the barriers completed, ``bar[ARRIVED]`` the threads
 that have arrived in the region (:func:`rendezvous`, ``-1`` once abandoned). With the
 arrivals and the generation on one line, the last thread to arrive had to take that line
-back from the threads polling it for each of its writes; apart, and with the arrivals
-counted on instead of reset, the team kernel ran 1.0–2.3 % faster at N = 1e3 (medians of
-30 interleaved rounds, faster in 21 and 29 of them; ``docs/scaling.md``, session 8).
+back from the threads polling it for each of its writes. Apart, and with the arrivals
+counted on instead of reset, a barrier costs 0.23–0.26 µs instead of 0.31–0.38
+(``benchmarks/bench_sync.py``). In the team kernel's whole step the gain is within the
+host's scatter (``benchmarks/bench_team_changes.py``, ``docs/scaling.md``, session 8).
 """
 
 from __future__ import annotations
