@@ -12,6 +12,10 @@ once (``dem.lammps.export``); then, interleaved and repeated (best of ``--repeat
 Cold start (N = 1e4): the first ``Engine`` + ``advance(1)`` in a process with an empty
 kernel cache (Numba compile included) vs a second process that finds the cache.
 
+At the end, the two 2-thread ceilings of the host in those minutes: independent compute
+loops (``machine_ceiling.py``) and two independent serial DEM runs of the first size at
+once (``workload_ceiling.py``, at most 5,000 disks), the most a 2-thread kernel could gain.
+
 Run: ``python benchmarks/bench_vs_lammps.py [--sizes 10000 100000] [--steps 5000 1000]
 [--repeats 3] [--json out.json]``.  Needs ``lmp`` (and ``mpirun`` for 2 ranks).
 
@@ -94,7 +98,9 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(worker(args.n, args.steps[0], args.threads, args.cold)))
         return 0
 
+    import numpy as np
     from machine_ceiling import parallel_ceiling
+    from workload_ceiling import workload_ceiling
 
     import dem
     from dem.lammps.compare import machine
@@ -139,9 +145,14 @@ def main(argv: list[str] | None = None) -> int:
         cold = _spawn(n0, 1, 1, cold=True, cache=cache)
         warm = _spawn(n0, 1, 1, cold=True, cache=cache)
     ceiling = parallel_ceiling()
+    step_ceiling = workload_ceiling(n=min(args.sizes[0], 5000), steps=2000, rounds=10)
     print()
     print(f"2-thread ceiling of this machine at the end of the run (independent compute "
           f"loops, benchmarks/machine_ceiling.py): {ceiling:.2f}")
+    q = np.percentile(step_ceiling["rounds"], [25, 75])
+    print(f"2-thread ceiling of the DEM step at N = {step_ceiling['n_disks']} (two independent "
+          f"serial runs at once, benchmarks/workload_ceiling.py): median "
+          f"{step_ceiling['ceiling']:.2f} (quartiles {q[0]:.2f}, {q[1]:.2f})")
     print("| N | steps | cores | LAMMPS (particle-steps/s) | rockboost | rockboost/LAMMPS |")
     print("|---|---|---|---|---|---|")
     for r in rows:
@@ -157,7 +168,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps({"machine": mach, "rows": rows,
                                                "cold": cold, "cached": warm,
-                                               "ceiling_2_threads": ceiling}, indent=2))
+                                               "ceiling_2_threads": ceiling,
+                                               "ceiling_dem_step": step_ceiling}, indent=2))
     return 0
 
 

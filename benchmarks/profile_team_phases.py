@@ -11,7 +11,15 @@ copy is compiled without caching into a temporary folder.
 Usage::
 
     python benchmarks/profile_team_phases.py [--n 1000] [--steps 4000] [--repeats 6] [--skin-factor 1]
-                                             [--kicks-apart]
+                                             [--kicks-apart] [--swap-threads] [--one-chunk]
+
+``--swap-threads`` lets the thread that runs prange iteration ``c`` run chunk ``1 - c``
+(a chunk that is slow on either thread is the chunk's work; one that is slow only on
+one of them is that thread or its vCPU). ``--one-chunk`` puts every disk in chunk 0
+(chunk 1 only meets it at the barriers): its kick and forces, against
+``profile_serial_phases.py``, are the team code's own cost on one thread, without the
+other thread's traffic. Results do not depend on ``--swap-threads``; ``--one-chunk``
+changes them at rounding level (no reactions go through the spill buffers).
 """
 
 from __future__ import annotations
@@ -151,14 +159,27 @@ def best_of(call, counters: np.ndarray, steps: int, repeats: int) -> tuple[float
     return best, best_c
 
 
-def _patched_kernel(path: str, folder: Path, kicks_apart: bool = False):
+# --one-chunk (in advance_team): both splits put every disk in chunk 0
+_ONE_CHUNK = (
+    ("    kb = kick_bounds(pb, n)\n", "    pb[1:] = n\n    kb = kick_bounds(pb, n, 0, 1)\n"),
+    ("            kb = kick_bounds(pb, n)\n",
+     "            pb[1:] = n\n            kb = kick_bounds(pb, n, 0, 1)\n"),
+)
+
+
+def _patched_kernel(path: str, folder: Path, kicks_apart: bool = False,
+                    swap_threads: bool = False, one_chunk: bool = False):
     src = Path(path).read_text()
     a, b = src.index("def team_chunk("), src.index("def advance_team(")
     body = apply_patches(src[a:b], _PATCHES + (_KICKS_APART if kicks_apart else ()),
                          "team_chunk")
+    rest = src[b:]
+    if one_chunk:
+        rest = apply_patches(rest, _ONE_CHUNK, "advance_team")
+    chunk = "nch - 1 - c" if swap_threads else "c"
     src = (src[:a] + body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
-           + src[b:].replace("def advance_team(bar,", "def advance_team(tw, bar,")
-           .replace("team_chunk(c, first,", "team_chunk(tw, c, first,"))
+           + rest.replace("def advance_team(bar,", "def advance_team(tw, bar,")
+           .replace("team_chunk(c, first,", f"team_chunk(tw, {chunk}, first,"))
     return load_profiled(src, folder, "rb_team_profiled")
 
 
@@ -172,6 +193,10 @@ def main() -> None:
     ap.add_argument("--kicks-apart", action="store_true",
                     help="chunk 0 kicks only after chunk 1 has kicked: chunk 1's kick timed "
                          "alone (chunk 0's kick then includes the wait)")
+    ap.add_argument("--swap-threads", action="store_true",
+                    help="the thread of prange iteration c runs chunk 1 - c")
+    ap.add_argument("--one-chunk", action="store_true",
+                    help="every disk in chunk 0; chunk 1 only meets it at the barriers")
     a = ap.parse_args()
     import numba
 
@@ -181,7 +206,8 @@ def main() -> None:
     scene = dem.load_scene("bench_kink", n_particles=a.n, n_steps=10**7, run__skin=skin)
     eng = dem.Engine(scene, threads=2, sync="team")
     with tempfile.TemporaryDirectory() as tmp:
-        mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp), a.kicks_apart)
+        mod, rdtsc = _patched_kernel(eng.kernel_path, Path(tmp), a.kicks_apart,
+                                     a.swap_threads, a.one_chunk)
         tw = np.zeros((2, 8), dtype=np.int64)
         numba.set_num_threads(2)
         s = eng.state
@@ -195,7 +221,8 @@ def main() -> None:
           f"{best_tw[:, :6].sum(axis=1).max() / hz / a.steps * 1e6:.2f} us/step, pair-list rebuilds in "
           f"the run {int(s['status'][3])}")
     for c in range(2):
-        print(f"  chunk {c}: kick {us[c, 0]:.2f}, wait {us[c, 1]:.2f}, skin decision {us[c, 4]:.2f}, "
+        on = f" (run by the thread of prange iteration {1 - c})" if a.swap_threads else ""
+        print(f"  chunk {c}{on}: kick {us[c, 0]:.2f}, wait {us[c, 1]:.2f}, skin decision {us[c, 4]:.2f}, "
               f"forces {us[c, 2]:.2f}, wait {us[c, 3]:.2f}, step end {us[c, 5]:.2f} us/step; "
               f"rendezvous at region entry {us[c, 6]:.2f} us/step "
               f"({best_tw[c, 6] / hz * 1e6 / max(best_tw[c, 7], 1):.0f} us x {best_tw[c, 7]})")
