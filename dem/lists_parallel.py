@@ -229,13 +229,18 @@ def split_cost_parallel(start, nbr, x, y, r, wstart, bounds):
     """:func:`dem.neighbours.split_cost` into ``nch = len(bounds) - 1`` chunks, the
     disks' costs computed by the threads on the ranges ``bounds`` (the current split).
 
+    The weights are :mod:`dem.neighbours`' (``COST_DISK``, ``COST_CONTACT``,
+    ``COST_ENTRY``). Numba's cache of this module checks only this file, not the
+    constants and functions of :mod:`dem.neighbours` compiled into it: after changing
+    those, clear ``dem/__pycache__/lists_parallel.*`` (a fresh install has no cache).
+
     Examples
     --------
     >>> x = np.array([0.0, 1.0, 2.0, 10.0, 11.0, 20.0])
     >>> start = np.array([0, 2, 3, 3, 4, 4, 4]); nbr = np.array([1, 2, 2, 4])
     >>> split_cost_parallel(start, nbr, x, np.zeros(6), np.full(6, 0.6),
     ...                     np.zeros(7, dtype=np.int64), even_bounds(6, 2)).tolist()
-    [0, 2, 6]
+    [0, 3, 6]
     """
     n = start.shape[0] - 1
     check_bounds(bounds, n)

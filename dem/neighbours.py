@@ -399,10 +399,16 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
 #: relative cost of a list entry in contact and of one out of contact, the ratio measured
 #: on bench_kink (N = 1e4): ~22 ns per contact, ~2 ns per entry not touching
 COST_CONTACT, COST_ENTRY = 10.0, 1.0
-#: relative cost of a disk's own force work (reset, body forces, loop set-up): with 1.0 the
-#: force phases of the two team chunks at N = 1,080 took 9.7 and 10.8 µs per step (the
-#: chunk with more disks the slower), with 4.0 9.6 and 9.8 µs (docs/scaling.md)
-COST_DISK = 4.0
+#: relative cost of a disk's own force work (reset, body forces, loop set-up). Session 4:
+#: with 1.0 the force phases of the two team chunks at N = 1,080 took 9.7 and 10.8 µs per
+#: step (the chunk with more disks the slower), with 4.0 9.6 and 9.8 µs. Session 9, after
+#: the motion block: with 4.0 the chunk with more disks was again 0.5-0.6 µs slower
+#: once the thread's own share of the difference was taken out, by running each weight
+#: under both thread-to-chunk mappings. With 6.0 its excess was 0.0 µs, and the mean step
+#: 2-3 % shorter in two of three runs, neutral in the third, at 400 and 4,000 disks, and
+#: +1 % for the regions kernel at 1e4 (``benchmarks/bench_cost_split.py``,
+#: docs/scaling.md)
+COST_DISK = 6.0
 
 
 @njit(cache=True)
@@ -472,7 +478,7 @@ def split_cost(start, nbr, x, y, r, nch, wstart):
     >>> r = np.full(6, 0.6)
     >>> start = np.array([0, 2, 3, 3, 4, 4, 4]); nbr = np.array([1, 2, 2, 4])
     >>> split_cost(start, nbr, x, np.zeros(6), r, 2, np.zeros(7, dtype=np.int64)).tolist()
-    [0, 2, 6]
+    [0, 3, 6]
     """
     n = start.shape[0] - 1
     cost = np.empty(n)
