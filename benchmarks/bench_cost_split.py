@@ -168,10 +168,11 @@ def main() -> None:
                   f"{int(np.sum(base / v > 1))} of {a.rounds}")
         return
     for w in a.cost_disk:
-        med = []
+        med, mean = [], []
         for swap in mappings:
             v, u = np.array(times[(w, swap)]), phases[(w, swap)]
             med.append(float(np.median(v)))
+            mean.append(float(np.mean(v)))
             ph = " | ".join(f"chunk {c}: kick {u[c, 0]:.2f} wait {u[c, 1]:.2f} forces "
                             f"{u[c, 2]:.2f} wait {u[c, 3]:.2f}" for c in range(2))
             print(f"  COST_DISK {w:g}, threads {'swapped' if swap else 'as they are'}: "
@@ -179,7 +180,9 @@ def main() -> None:
         dn = phases[(w, False)][1, 2] - phases[(w, False)][0, 2]
         ds = phases[(w, True)][1, 2] - phases[(w, True)][0, 2]
         print(f"  COST_DISK {w:g}: mean of the two mappings {np.mean(med):.2f} us/step "
-              f"(speed-up {ser / np.mean(med):.2f}); chunk 1's forces minus chunk 0's: "
+              f"(speed-up {ser / np.mean(med):.2f}; over the whole run, mean of the rounds: "
+              f"{np.mean(mean):.2f} us/step, speed-up {np.mean(times['serial']) / np.mean(mean):.2f}); "
+              f"chunk 1's forces minus chunk 0's: "
               f"{dn:+.2f} / {ds:+.2f} us/step, of which the chunk's {(dn + ds) / 2:+.2f}, "
               f"the thread's {(dn - ds) / 2:+.2f}")
     same = all(np.array_equal(engines[(w, False)].state[q], engines[(w, True)].state[q])
