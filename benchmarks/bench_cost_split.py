@@ -11,7 +11,8 @@ This script separates the two. For each ``--cost-disk`` value it compiles the te
 kernel with that ``COST_DISK`` (the split functions' own source, the constant
 substituted), once as it is and once with the threads swapped (prange iteration ``c``
 runs chunk ``1 - c``; the results do not change, which the script checks). It runs them
-and the serial kernel in interleaved rounds of 1,000 steps, and prints:
+and the serial kernel in interleaved rounds of 1,000 steps (the order rotated each
+round, ``profile_team_phases.round_order``), and prints:
 - per variant the median µs per step, the speed-up over serial and the mean phases;
 - per weight the mean of the two mappings' medians;
 - chunk 1's force phase minus chunk 0's, split into the chunk's part (the mean of the
@@ -33,7 +34,6 @@ import argparse
 import inspect
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -143,18 +143,8 @@ def main() -> None:
         c(20)
     hz = ptp.tsc_hz(rdtsc)
     steps = 1000 if scene.n_particles <= 5000 else 100
-    times: dict[object, list[float]] = {"serial": [], **{k: [] for k in calls}}
-    phases = {k: np.zeros((2, 8)) for k in calls}
-    for _ in range(a.rounds):
-        t0 = time.perf_counter()
-        serial.advance(steps)
-        times["serial"].append((time.perf_counter() - t0) / steps * 1e6)
-        for k, c in calls.items():
-            counters[k][:] = 0
-            t0 = time.perf_counter()
-            c(steps)
-            times[k].append((time.perf_counter() - t0) / steps * 1e6)
-            phases[k] += counters[k] / hz / steps * 1e6 / a.rounds
+    times, phases = ptp.interleaved_rounds({"serial": serial.advance, **calls}, a.rounds,
+                                           steps, counters, hz)
     ser = float(np.median(times["serial"]))
     print(f"N = {scene.n_particles}, bench_kink, {a.rounds} interleaved rounds of {steps} "
           f"steps; the package's COST_DISK = {COST_DISK:g}; serial median {ser:.2f} us/step")

@@ -5,7 +5,7 @@ pair work) and its kicks ``num / 5`` of the way from there to equal counts of di
 (``dem.lists_parallel.kick_bounds``, default ``KICK_SHIFT``). This script compiles the
 team kernel once per shift (the generated source with ``kick_bounds(pb, n)`` given that
 shift), then runs the serial kernel and every variant in interleaved rounds of 1,000
-steps. It prints min / median µs per step, the mean per-chunk phases of each variant
+steps (the order rotated each round, ``profile_team_phases.round_order``). It prints min / median µs per step, the mean per-chunk phases of each variant
 (kick, wait, forces, wait, from cycle counters as in ``profile_team_phases.py``), and
 for each shift the per-round ratio of the force split's time to its own: the median,
 the quartiles, and how many rounds it won. The results do not depend on the shift;
@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -75,18 +74,8 @@ def main() -> None:
         c(20)
     hz = ptp.tsc_hz(rdtsc)
     steps = 1000
-    times: dict[object, list[float]] = {"serial": [], **{k: [] for k in calls}}
-    phases = {k: np.zeros((2, 8)) for k in calls}
-    for _ in range(a.rounds):
-        t0 = time.perf_counter()
-        serial.advance(steps)
-        times["serial"].append((time.perf_counter() - t0) / steps * 1e6)
-        for k, c in calls.items():
-            counters[k][:] = 0
-            t0 = time.perf_counter()
-            c(steps)
-            times[k].append((time.perf_counter() - t0) / steps * 1e6)
-            phases[k] += counters[k] / hz / steps * 1e6 / a.rounds
+    times, phases = ptp.interleaved_rounds({"serial": serial.advance, **calls}, a.rounds,
+                                           steps, counters, hz)
     print(f"N = {scene.n_particles}, bench_kink, {a.rounds} interleaved rounds of {steps} "
           f"steps; default shift {KICK_SHIFT[0]}/{KICK_SHIFT[1]}")
     print(f"  serial            min {np.min(times['serial']):6.2f}, median "

@@ -8,7 +8,8 @@
   ``bench_sync.barrier_one_line``).
 
 Each variant is the generated source patched and compiled uncached; all run in
-interleaved rounds of 1,000 steps. Printed: min / median µs per step, the wall and pair
+interleaved rounds of 1,000 steps, the order rotated each round
+(``profile_team_phases.round_order``). Printed: min / median µs per step, the wall and pair
 rebuilds, per-round ratios (variant / as is: above 1, the change helped), and whether the
 variants end bit for bit where the kernels as they are do.
 
@@ -38,7 +39,6 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--rounds", type=int, default=24)
     a = ap.parse_args()
-    import time
 
     import numba
 
@@ -71,12 +71,7 @@ def main() -> None:
     for c in calls.values():
         c(20)
     steps = 1000
-    times: dict[str, list[float]] = {k: [] for k in calls}
-    for _ in range(a.rounds):
-        for k, c in calls.items():
-            t0 = time.perf_counter()
-            c(steps)
-            times[k].append((time.perf_counter() - t0) / steps * 1e6)
+    times, _ = ptp.interleaved_rounds(calls, a.rounds, steps)
     print(f"N = {scene.n_particles}, bench_kink, {a.rounds} interleaved rounds of {steps} steps")
     for k, v in times.items():
         st = engines[k].state["status"]

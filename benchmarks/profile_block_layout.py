@@ -164,12 +164,7 @@ def _ab(rounds: int, calls) -> None:
     """Many short interleaved rounds: on a host whose speed changes from minute to minute
     the per-round ratio of two variants is steadier than either one's time."""
     steps = 1000
-    times: dict[str, list[float]] = {k: [] for k in calls}
-    for _ in range(rounds):
-        for k, c in calls.items():
-            t0 = time.perf_counter()
-            c(steps)
-            times[k].append((time.perf_counter() - t0) / steps * 1e6)
+    times, _ = ptp.interleaved_rounds(calls, rounds, steps)
     print(f"{rounds} interleaved rounds of {steps} steps (us/step):")
     for k, v in times.items():
         print(f"  {k:12s} min {np.min(v):6.2f}, median {np.median(v):6.2f}")

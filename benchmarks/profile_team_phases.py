@@ -145,6 +145,46 @@ def apply_patches(body: str, patches, where: str) -> str:
     return body
 
 
+def round_order(keys, rnd: int) -> list:
+    """``keys`` rotated by ``rnd`` places, so that over the rounds of an interleaved A/B
+    every variant runs in every position equally often.
+
+    Why: on this project's VM the first team-kernel call of a round, right after a
+    serial one, was 1.5-5 % slower than the same variant later in the round (two
+    identical copies of one variant, 24 rounds; ``docs/scaling.md``, session 9): a fixed
+    order favours whatever runs later.
+
+    Examples
+    --------
+    >>> round_order(["a", "b", "c"], 4)
+    ['b', 'c', 'a']
+    """
+    keys = list(keys)
+    k = rnd % len(keys)
+    return keys[k:] + keys[:k]
+
+
+def interleaved_rounds(calls: dict, rounds: int, steps: int = 1000, counters: dict | None = None,
+                       hz: float = 1.0) -> tuple[dict, dict]:
+    """``rounds`` rounds in which every ``calls[k](steps)`` runs once, in the order of
+    :func:`round_order`. Returns the µs per step of each call in each round, and for the
+    keys of ``counters`` (cycle-counter arrays, zeroed before each call) their mean per
+    round in µs per step (``hz``: counter ticks per second)."""
+    counters = counters or {}
+    times: dict = {k: [] for k in calls}
+    phases = {k: np.zeros(counters[k].shape) for k in counters}
+    for rnd in range(rounds):
+        for k in round_order(calls, rnd):
+            if k in counters:
+                counters[k][:] = 0
+            t0 = time.perf_counter()
+            calls[k](steps)
+            times[k].append((time.perf_counter() - t0) / steps * 1e6)
+            if k in counters:
+                phases[k] += counters[k] / hz / steps * 1e6 / rounds
+    return times, phases
+
+
 def best_of(call, counters: np.ndarray, steps: int, repeats: int) -> tuple[float, np.ndarray]:
     """Run ``call(steps)`` ``repeats`` times, zeroing ``counters`` before each; the
     shortest wall time (s) and a copy of the counters of that run."""
