@@ -65,19 +65,10 @@ def variant(path: str, folder: Path, name: str, cost_disk: float, swap: bool):
     """The team kernel at ``path`` with ``COST_DISK = cost_disk`` and, with ``swap``,
     prange iteration ``c`` running chunk ``1 - c``; cycle counters as in
     ``profile_team_phases.py``."""
-    src = Path(path).read_text()
-    dec = "@njit(cache=True)\ndef team_chunk("
-    a, b = src.index(dec), src.index("def advance_team(")
-    body = ptp.apply_patches(src[a:b], ptp._PATCHES, "team_chunk")
-    body = body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
-    rest = src[b:]
-    if rest.count("split_cost_parallel(") != 2:
-        raise RuntimeError("advance_team no longer calls split_cost_parallel twice: update")
-    chunk = "nch - 1 - c" if swap else "c"
-    rest = (rest.replace("split_cost_parallel(", "split_cost_w(")
-            .replace("def advance_team(bar,", "def advance_team(tw, bar,")
-            .replace("team_chunk(c, first,", f"team_chunk(tw, {chunk}, first,"))
-    return ptp.load_profiled(src[:a] + split_source(cost_disk) + body + rest, folder, name)
+    return ptp._patched_kernel(path, folder, swap_threads=swap,
+                               prelude=split_source(cost_disk),
+                               advance_swaps=(("split_cost_parallel(", "split_cost_w(", 2),),
+                               name=name)
 
 
 def regions_variant(path: str, folder: Path, name: str, cost_disk: float):
@@ -92,16 +83,6 @@ def regions_variant(path: str, folder: Path, name: str, cost_disk: float):
         raise RuntimeError("advance_parallel no longer calls split_cost_parallel twice: update")
     body = body.replace("split_cost_parallel(", "split_cost_w(")
     return ptp.load_profiled(src[:a] + split_source(cost_disk) + body + src[b:], folder, name)
-
-
-def regions_caller(mod, eng):
-    """``call(k)``: ``k`` steps of ``eng`` through ``mod.advance_parallel``."""
-
-    def call(k: int) -> None:
-        out = mod.advance_parallel(*eng._advance_args(k), 2, *eng._buf)
-        ptp._store(eng, out, int(eng.state["status"][5]))
-
-    return call
 
 
 def main() -> None:
@@ -126,9 +107,7 @@ def main() -> None:
         if a.regions:
             eng = dem.Engine(scene, threads=2, sync="regions")
             mod, rdtsc = regions_variant(eng.kernel_path, folder, f"rb_cost_split_r{k}", w)
-            key = (w, False)
-            calls[key], counters[key] = regions_caller(mod, eng), np.zeros((2, 8), np.int64)
-            engines[key] = eng
+            calls[(w, False)], engines[(w, False)] = ptp.regions_caller(mod, eng), eng
             continue
         for swap in mappings:
             eng = dem.Engine(scene, threads=2, sync="team")

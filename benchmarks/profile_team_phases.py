@@ -114,6 +114,17 @@ def team_caller(mod, eng, *lead):
     return call
 
 
+def regions_caller(mod, eng, *lead):
+    """``call(k)``: ``k`` steps of ``eng`` (2 threads) through the patched regions kernel
+    ``mod.advance_parallel``, which takes the arrays ``lead`` before its own arguments."""
+
+    def call(k: int) -> None:
+        out = mod.advance_parallel(*lead, *eng._advance_args(k), 2, *eng._buf)
+        _store(eng, out, int(eng.state["status"][5]))
+
+    return call
+
+
 def serial_caller(mod, eng, *lead):
     """``call(k)``: ``k`` steps of ``eng`` through the patched serial ``mod.advance``, which
     takes the arrays ``lead`` before its own arguments."""
@@ -208,19 +219,28 @@ _ONE_CHUNK = (
 
 
 def _patched_kernel(path: str, folder: Path, kicks_apart: bool = False,
-                    swap_threads: bool = False, one_chunk: bool = False):
+                    swap_threads: bool = False, one_chunk: bool = False,
+                    prelude: str = "", advance_swaps=(), name: str = "rb_team_profiled"):
+    """The team kernel at ``path`` with the cycle counters of ``_PATCHES`` (``tw``, its
+    first argument) and the options of ``main``; ``prelude`` is source put before
+    ``team_chunk``, and each ``(old, new, count)`` of ``advance_swaps`` replaces the
+    ``count`` occurrences of ``old`` in ``advance_team`` (fewer or more is an error)."""
     src = Path(path).read_text()
-    a, b = src.index("def team_chunk("), src.index("def advance_team(")
+    a, b = src.index("@njit(cache=True)\ndef team_chunk("), src.index("def advance_team(")
     body = apply_patches(src[a:b], _PATCHES + (_KICKS_APART if kicks_apart else ()),
                          "team_chunk")
     rest = src[b:]
     if one_chunk:
         rest = apply_patches(rest, _ONE_CHUNK, "advance_team")
+    for old, new, count in advance_swaps:
+        if rest.count(old) != count:
+            raise RuntimeError(f"advance_team no longer contains {old!r} {count} times: update")
+        rest = rest.replace(old, new)
     chunk = "nch - 1 - c" if swap_threads else "c"
-    src = (src[:a] + body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
+    src = (src[:a] + prelude + body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
            + rest.replace("def advance_team(bar,", "def advance_team(tw, bar,")
            .replace("team_chunk(c, first,", f"team_chunk(tw, {chunk}, first,"))
-    return load_profiled(src, folder, "rb_team_profiled")
+    return load_profiled(src, folder, name)
 
 
 def main() -> None:

@@ -402,11 +402,11 @@ COST_CONTACT, COST_ENTRY = 10.0, 1.0
 #: relative cost of a disk's own force work (reset, body forces, loop set-up). Session 4:
 #: with 1.0 the force phases of the two team chunks at N = 1,080 took 9.7 and 10.8 µs per
 #: step (the chunk with more disks the slower), with 4.0 9.6 and 9.8 µs. Session 9, after
-#: the motion block: with 4.0 the chunk with more disks was again 0.5-0.6 µs slower
-#: once the thread's own share of the difference was taken out, by running each weight
-#: under both thread-to-chunk mappings. With 6.0 its excess was 0.0 µs, and the mean step
-#: 2-3 % shorter in two of three runs, neutral in the third, at 400 and 4,000 disks, and
-#: +1 % for the regions kernel at 1e4 (``benchmarks/bench_cost_split.py``,
+#: the motion block, each weight run under both thread-to-chunk mappings to take out the
+#: thread's share of the difference: with 4.0 the chunk with more disks was again
+#: 0.5-0.9 µs slower than its estimate at N = 1,116, with 6.0 ~0; the team step 2.3 %,
+#: 5.8 % and 3.8 % shorter at 1,116, +1.8 % at 4,130, -0.2 % at 418, and the regions
+#: kernel -0.8 % at 10,152 (within the scatter) (``benchmarks/bench_cost_split.py``,
 #: docs/scaling.md)
 COST_DISK = 6.0
 
