@@ -3,9 +3,10 @@ threads) against the serial ones of ``dem.neighbours``.
 
 Checks that they return exactly the serial lists on bench_kink snapshots (1, 2 and 3
 ranges) and prints the time of each function, serial and on 2 threads, best of 5 x
-``reps`` calls from Python; then the cell sort, and the pair rows on two threads from one
-cell sort (made by one thread) against every thread sorting for itself — the choice
-``build_pair_list_parallel`` makes.
+``reps`` calls from Python; the serial pair list with the cells hashed
+(``max_cells=0``) instead of on the dense grid; then the cell sort, and the pair rows on
+two threads from one cell sort (made by one thread) against every thread sorting for
+itself — the choice ``build_pair_list_parallel`` makes.
 
 Usage::
 
@@ -121,6 +122,10 @@ def measure(n: int) -> None:
     print(f"N = {N} (identical lists for 1, 2, 3 ranges)")
     for name, f1, f2 in rows:
         print(f"  {name:10s} serial {best(f1, reps):8.1f} us, 2 threads {best(f2, reps):8.1f} us")
+    hashed = best(lambda: build_pair_list(x, y, r, skin, 0), reps)
+    layout = "dense" if cell_sort(x, y, r, skin)[0] else "hashed"
+    print(f"  pair list  serial, cells hashed instead of the dense grid ({layout} by default "
+          f"here) {hashed:8.1f} us")
     cells = cell_sort(x, y, r, skin)
     buf = np.empty((2, 8 * N + 16), dtype=np.int64)
     start = np.zeros(N + 1, dtype=np.int64)

@@ -230,9 +230,8 @@ def split_cost_parallel(start, nbr, x, y, r, wstart, bounds):
     disks' costs computed by the threads on the ranges ``bounds`` (the current split).
 
     The weights are :mod:`dem.neighbours`' (``COST_DISK``, ``COST_CONTACT``,
-    ``COST_ENTRY``). Numba's cache of this module checks only this file, not the
-    constants and functions of :mod:`dem.neighbours` compiled into it: after changing
-    those, clear ``dem/__pycache__/lists_parallel.*`` (a fresh install has no cache).
+    ``COST_ENTRY``), compiled in: :func:`forget_stale_cache` recompiles after they
+    change.
 
     Examples
     --------
@@ -249,3 +248,51 @@ def split_cost_parallel(start, nbr, x, y, r, wstart, bounds):
     for c in prange(nch):
         disk_costs(bounds[c], bounds[c + 1], start, nbr, x, y, r, wstart, cost)
     return split_by_costs(cost, nch)
+
+
+#: the file beside this module's Numba cache that records which ``dem.neighbours`` the
+#: cached functions were compiled against
+NEIGHBOURS_STAMP = "lists_parallel.neighbours-stamp"
+
+
+def forget_stale_cache() -> bool:
+    """Drop this module's Numba cache when it was compiled against another
+    :mod:`dem.neighbours`.
+
+    Numba checks a cached function against its own file only, but the functions here
+    have :mod:`dem.neighbours`' functions and constants compiled in (``pair_rows``,
+    ``COST_DISK`` ...): after an edit or upgrade of that module they would go on running
+    the old code. A hash of its source is kept beside the cache (:data:`NEIGHBOURS_STAMP`);
+    when it differs, the cache index of every function here is flushed (they compile
+    again on first use) and the new hash is written. Called once at import; returns
+    True when it flushed. An unwritable cache directory is left as Numba leaves it.
+
+    Examples
+    --------
+    >>> forget_stale_cache()  # at import it has already run: nothing to do
+    False
+    """
+    import hashlib
+    from pathlib import Path
+
+    import dem.neighbours as nb
+
+    stamp = hashlib.sha256(Path(nb.__file__).read_bytes()).hexdigest()[:16]
+    funcs = (even_bounds, kick_bounds, check_bounds, build_pair_list_parallel,
+             transfer_history_parallel, build_wall_list_parallel, split_cost_parallel)
+    mark = Path(funcs[0]._cache._cache_path) / NEIGHBOURS_STAMP
+    try:
+        if mark.read_text() == stamp:
+            return False
+    except OSError:
+        pass
+    for f in funcs:
+        f._cache.flush()
+    try:
+        mark.write_text(stamp)
+    except OSError:
+        pass
+    return True
+
+
+forget_stale_cache()

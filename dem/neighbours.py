@@ -12,9 +12,13 @@ only the disk and the terrain move), so no contact can be missed between rebuild
 sorted and entries out of contact carry no history, *when* the lists are rebuilt does
 not change a serial run by a single bit.
 
-Cells are hashed (``(cx, cy)`` → slot of a table of size ~2N) so that a disk thrown
-far away does not blow up a dense grid; hash collisions only add candidates, which
-the distance test removes.  Work is O(N) for a bounded number of disks per cell.
+Cells form a dense grid over the disks' bounding box while it has at most ~8 cells per
+disk; beyond that (a disk thrown far away would blow up the grid) they are hashed
+(``(cx, cy)`` → slot of a table of size ~2N), where collisions only add candidates,
+which the distance test removes (:func:`cell_sort`).  Work is O(N) for a bounded number
+of disks per cell either way; the dense grid keeps neighbouring cells next to each other
+in memory: bench_kink's pair list builds 2.5×, 3.4× and 3.6× faster than hashed for
+1,116, 10,152 and 100,890 disks (``benchmarks/bench_cell_grid.py``).
 
 Contact history (the tangential spring of each pair or disk–segment contact) lives
 in arrays aligned with the lists; :func:`transfer_history` carries it across a
@@ -44,37 +48,68 @@ def _hash(cx, cy, size):
     return h & (size - 1)
 
 
+#: a dense grid of cells is used while it has at most this many cells per disk (plus
+#: :data:`DENSE_MIN_CELLS`); a sparser one (a disk thrown far from the rest) is hashed
+DENSE_CELLS_PER_DISK = 8
+DENSE_MIN_CELLS = 64
+
+
 @njit(cache=True)
-def cell_sort(x, y, r, skin):
-    """The disks hashed into cells of side ``2 max(r) + skin`` and sorted by slot.
+def cell_sort(x, y, r, skin, max_cells=-1):
+    """The disks sorted into cells of side ``2 max(r) + skin``.
 
     The first half of :func:`build_pair_list` (O(n), serial), shared with its parallel
-    twin :func:`dem.lists_parallel.build_pair_list_parallel`. Returns the tuple that
-    :func:`pair_rows` reads: each disk's cell ``(cx, cy)``, the table size, the slot
-    starts ``counts`` and the cell-sorted copies ``sid, sx, sy, sr, scx, scy`` (a counting
-    sort, stable: ascending disk index within a slot). ``n`` must be at least 1.
+    twin :func:`dem.lists_parallel.build_pair_list_parallel`. While the disks' bounding
+    box holds at most ``max_cells`` cells (default, ``max_cells < 0``:
+    ``DENSE_CELLS_PER_DISK * n + DENSE_MIN_CELLS``) the cells form a dense row-major grid
+    (cell ``cy * nx + cx``): the three cells of a grid row next to a disk's are one
+    contiguous run of the sorted disks. Otherwise (a disk far from the rest would make the
+    grid huge) the cells are hashed into a table of ~2n slots, which keeps the work and the
+    memory O(n) but scatters neighbouring cells over the table. Both give the same lists.
+
+    Returns the tuple that :func:`pair_rows` reads: ``dense``, the grid's ``nx, ny`` (0 when
+    hashed), the number of cells or slots ``size``, the slot starts ``counts``, each disk's
+    cell ``(cx, cy)`` and the sorted copies ``sid, sx, sy, sr`` (a counting sort, stable:
+    ascending disk index within a slot) and, when hashed, ``scx, scy`` (empty otherwise).
+    ``n`` must be at least 1.
 
     Examples
     --------
-    >>> cells = cell_sort(np.array([0.0, 1.0, 5.0]), np.zeros(3), np.full(3, 0.5), 0.1)
-    >>> cells[0].tolist(), cells[2]
-    ([0, 0, 4], 8)
+    >>> x = np.array([0.0, 1.0, 5.0])
+    >>> cells = cell_sort(x, np.zeros(3), np.full(3, 0.5), 0.1)
+    >>> bool(cells[0]), cells[1], cells[2], cells[5].tolist()
+    (True, 5, 1, [0, 0, 4])
+    >>> bool(cell_sort(x, np.zeros(3), np.full(3, 0.5), 0.1, 0)[0])  # hashed
+    False
     """
     n = x.shape[0]
     rmax = 0.0
     xmin = x[0]
     ymin = y[0]
+    xmax = x[0]
+    ymax = y[0]
     for i in range(n):
-        if r[i] > rmax:
-            rmax = r[i]
-        if x[i] < xmin:
-            xmin = x[i]
-        if y[i] < ymin:
-            ymin = y[i]
+        rmax = max(rmax, r[i])
+        xmin = min(xmin, x[i])
+        ymin = min(ymin, y[i])
+        xmax = max(xmax, x[i])
+        ymax = max(ymax, y[i])
     cell = 2.0 * rmax + skin
-    size = 1
-    while size < 2 * n:
-        size *= 2
+    limit = DENSE_CELLS_PER_DISK * n + DENSE_MIN_CELLS if max_cells < 0 else max_cells
+    # the grid's extent in floating point first: a far-flung disk must not overflow an int
+    gx = np.floor((xmax - xmin) / cell) + 1.0
+    gy = np.floor((ymax - ymin) / cell) + 1.0
+    dense = gx * gy <= limit
+    nx = 0
+    ny = 0
+    if dense:
+        nx = int(gx)
+        ny = int(gy)
+        size = nx * ny
+    else:
+        size = 1
+        while size < 2 * n:
+            size *= 2
     cx = np.empty(n, dtype=np.int64)
     cy = np.empty(n, dtype=np.int64)
     slot = np.empty(n, dtype=np.int64)
@@ -82,7 +117,7 @@ def cell_sort(x, y, r, skin):
     for i in range(n):
         cx[i] = int(np.floor((x[i] - xmin) / cell))
         cy[i] = int(np.floor((y[i] - ymin) / cell))
-        slot[i] = _hash(cx[i], cy[i], size)
+        slot[i] = cy[i] * nx + cx[i] if dense else _hash(cx[i], cy[i], size)
         counts[slot[i] + 1] += 1
     for h in range(size):
         counts[h + 1] += counts[h]
@@ -93,8 +128,9 @@ def cell_sort(x, y, r, skin):
     sx = np.empty(n)
     sy = np.empty(n)
     sr = np.empty(n)
-    scx = np.empty(n, dtype=np.int64)
-    scy = np.empty(n, dtype=np.int64)
+    m = 0 if dense else n
+    scx = np.empty(m, dtype=np.int64)
+    scy = np.empty(m, dtype=np.int64)
     for i in range(n):
         q = fill[slot[i]]
         fill[slot[i]] += 1
@@ -102,30 +138,58 @@ def cell_sort(x, y, r, skin):
         sx[q] = x[i]
         sy[q] = y[i]
         sr[q] = r[i]
-        scx[q] = cx[i]
-        scy[q] = cy[i]
-    return cx, cy, size, counts, sid, sx, sy, sr, scx, scy
+    if not dense:
+        for q in range(n):
+            scx[q] = cx[sid[q]]
+            scy[q] = cy[sid[q]]
+    return dense, nx, ny, size, counts, cx, cy, sid, sx, sy, sr, scx, scy
 
 
 @njit(cache=True)
-def pair_rows(i0, i1, x, y, r, skin, cells, out, ends):
-    """The pair-list rows of disks ``i0 <= i < i1`` (the second half of
-    :func:`build_pair_list`), written one after the other into ``out``.
+def _sort_row(out, s0, p):
+    """Sort ``out[s0:p]`` in place (insertion sort: a row has a handful of entries)."""
+    for a in range(s0 + 1, p):
+        v = out[a]
+        b = a - 1
+        while b >= s0 and out[b] > v:
+            out[b + 1] = out[b]
+            b -= 1
+        out[b + 1] = v
 
-    ``ends[i - i0]`` receives the end of row ``i`` in ``out``. Returns the number of
-    entries written, or -1 when ``out`` is too short (the caller retries with more room).
-    Each row is sorted by neighbour index, so that the list (and the order in which a
-    disk's contact forces are summed) does not depend on the cell layout.
 
-    Examples
-    --------
-    >>> x = np.array([0.0, 1.0, 5.0]); r = np.full(3, 0.5)
-    >>> out = np.empty(4, dtype=np.int64); ends = np.empty(3, dtype=np.int64)
-    >>> p = pair_rows(0, 3, x, np.zeros(3), r, 0.1, cell_sort(x, np.zeros(3), r, 0.1), out, ends)
-    >>> p, ends.tolist(), out[:p].tolist()
-    (1, [1, 1, 1], [1])
-    """
-    cx, cy, size, counts, sid, sx, sy, sr, scx, scy = cells
+@njit(cache=True)
+def _dense_rows(i0, i1, x, y, r, skin, cells, out, ends):
+    """:func:`pair_rows` on a dense grid: per disk three runs of three cells."""
+    _, nx, ny, _, counts, cx, cy, sid, sx, sy, sr, _, _ = cells
+    cap = out.shape[0]
+    p = 0
+    for i in range(i0, i1):
+        xi = x[i]
+        yi = y[i]
+        ri = r[i]
+        s0 = p
+        c0 = max(cx[i] - 1, 0)
+        c1 = min(cx[i] + 1, nx - 1)
+        for row in range(max(cy[i] - 1, 0), min(cy[i] + 1, ny - 1) + 1):
+            for q in range(counts[row * nx + c0], counts[row * nx + c1 + 1]):
+                j = sid[q]
+                dx = xi - sx[q]
+                dy = yi - sy[q]
+                cut = ri + sr[q] + skin
+                if j > i and dx * dx + dy * dy < cut * cut:
+                    if p == cap:
+                        return -1
+                    out[p] = j
+                    p += 1
+        _sort_row(out, s0, p)
+        ends[i - i0] = p
+    return p
+
+
+@njit(cache=True)
+def _hashed_rows(i0, i1, x, y, r, skin, cells, out, ends):
+    """:func:`pair_rows` on hashed cells: per disk the nine cells' slots."""
+    _, _, _, size, counts, cx, cy, sid, sx, sy, sr, scx, scy = cells
     cap = out.shape[0]
     p = 0
     hs = np.empty(9, dtype=np.int64)
@@ -163,15 +227,33 @@ def pair_rows(i0, i1, x, y, r, skin, cells, out, ends):
                         return -1
                     out[p] = j
                     p += 1
-        for a in range(s0 + 1, p):
-            v = out[a]
-            b = a - 1
-            while b >= s0 and out[b] > v:
-                out[b + 1] = out[b]
-                b -= 1
-            out[b + 1] = v
+        _sort_row(out, s0, p)
         ends[i - i0] = p
     return p
+
+
+@njit(cache=True)
+def pair_rows(i0, i1, x, y, r, skin, cells, out, ends):
+    """The pair-list rows of disks ``i0 <= i < i1`` (the second half of
+    :func:`build_pair_list`), written one after the other into ``out``.
+
+    ``ends[i - i0]`` receives the end of row ``i`` in ``out``. Returns the number of
+    entries written, or -1 when ``out`` is too short (the caller retries with more room).
+    Each row is sorted by neighbour index, so that the list (and the order in which a
+    disk's contact forces are summed) does not depend on the cell layout, dense or hashed
+    (:func:`cell_sort`).
+
+    Examples
+    --------
+    >>> x = np.array([0.0, 1.0, 5.0]); r = np.full(3, 0.5)
+    >>> out = np.empty(4, dtype=np.int64); ends = np.empty(3, dtype=np.int64)
+    >>> p = pair_rows(0, 3, x, np.zeros(3), r, 0.1, cell_sort(x, np.zeros(3), r, 0.1), out, ends)
+    >>> p, ends.tolist(), out[:p].tolist()
+    (1, [1, 1, 1], [1])
+    """
+    if cells[0]:
+        return _dense_rows(i0, i1, x, y, r, skin, cells, out, ends)
+    return _hashed_rows(i0, i1, x, y, r, skin, cells, out, ends)
 
 
 #: pair-list entries per disk that the first attempt of a build makes room for (a dense
@@ -180,7 +262,7 @@ ROOM_PER_DISK = 8
 
 
 @njit(cache=True)
-def build_pair_list(x, y, r, skin):
+def build_pair_list(x, y, r, skin, max_cells=-1):
     """Half Verlet list of disk pairs closer than ``r_i + r_j + skin`` (CSR).
 
     Parameters
@@ -191,6 +273,10 @@ def build_pair_list(x, y, r, skin):
         Radii (m).
     skin : float
         Verlet skin (m).
+    max_cells : int, optional
+        The most cells of a dense grid (:func:`cell_sort`); the default (-1) is
+        ``DENSE_CELLS_PER_DISK * n + DENSE_MIN_CELLS``, 0 always hashes. The lists do
+        not depend on it.
 
     Returns
     -------
@@ -205,12 +291,14 @@ def build_pair_list(x, y, r, skin):
     >>> s, j = build_pair_list(np.array([0.0, 1.0, 5.0]), np.zeros(3), np.full(3, 0.5), 0.1)
     >>> s.tolist(), j.tolist()
     ([0, 1, 1, 1], [1])
+    >>> build_pair_list(np.array([0.0, 1.0, 5.0]), np.zeros(3), np.full(3, 0.5), 0.1, 0)[1].tolist()
+    [1]
     """
     n = x.shape[0]
     start = np.zeros(n + 1, dtype=np.int64)
     if n == 0:
         return start, np.zeros(0, dtype=np.int64)
-    cells = cell_sort(x, y, r, skin)
+    cells = cell_sort(x, y, r, skin, max_cells)
     cap = ROOM_PER_DISK * n + 16
     while True:
         out = np.empty(cap, dtype=np.int64)

@@ -124,3 +124,25 @@ def test_kick_bounds_lie_between_the_force_split_and_equal_counts(n, cuts, num):
 def test_kick_bounds_refuse_a_shift_outside_0_1(num, den):
     with pytest.raises(ValueError, match="num / den must lie in"):
         kick_bounds(np.array([0, 3, 10]), 10, num, den)
+
+
+def test_cache_compiled_against_another_neighbours_module_is_dropped():
+    """The functions here have dem.neighbours compiled in, which Numba's cache does not
+    check: a stamp of its source beside the cache makes a stale cache recompile."""
+    import hashlib
+    from pathlib import Path
+
+    import dem.lists_parallel as lp
+    import dem.neighbours as nb
+
+    mark = Path(lp.build_pair_list_parallel._cache._cache_path) / lp.NEIGHBOURS_STAMP
+    if not mark.parent.is_dir():
+        pytest.skip("no writable Numba cache directory")
+    want = hashlib.sha256(Path(nb.__file__).read_bytes()).hexdigest()[:16]
+    assert mark.read_text() == want  # written at import
+    assert lp.forget_stale_cache() is False
+    mark.write_text("0" * 16)  # as if compiled against an older dem.neighbours
+    assert lp.forget_stale_cache() is True
+    assert mark.read_text() == want
+    # the index is emptied: the next process compiles and caches again
+    assert lp.build_pair_list_parallel._cache._cache_file._load_index() == {}

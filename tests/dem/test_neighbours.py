@@ -15,6 +15,7 @@ from dem.neighbours import (
     build_pair_list,
     build_pair_list_brute,
     build_wall_list,
+    cell_sort,
     transfer_history,
 )
 
@@ -61,10 +62,31 @@ def test_pair_list_matches_brute_force(seed, n, mode, scale, poly, skin_frac):
     """Same set of pairs as the O(n^2) reference (set equality, any ordering)."""
     x, y, r = _config(seed, n, mode, scale, poly)
     skin = skin_frac * 0.5
-    start, nbr = build_pair_list(x, y, r, skin)
     bs, bn = build_pair_list_brute(x, y, r, skin)
-    assert start.shape == (n + 1,) and start[0] == 0 and np.all(np.diff(start) >= 0)
-    assert _pairs(start, nbr) == _pairs(bs, bn)
+    lists = []
+    # the default cell layout, then always hashed (0) and dense up to a million cells
+    for max_cells in (-1, 0, 10**6):
+        start, nbr = build_pair_list(x, y, r, skin, max_cells)
+        assert start.shape == (n + 1,) and start[0] == 0 and np.all(np.diff(start) >= 0)
+        assert _pairs(start, nbr) == _pairs(bs, bn)
+        lists.append((start, nbr))
+    # dense and hashed cells give the same CSR arrays, not only the same pairs
+    for start, nbr in lists[1:]:
+        assert np.array_equal(start, lists[0][0]) and np.array_equal(nbr, lists[0][1])
+
+
+def test_cell_layout_choice():
+    """A compact packing gets the dense grid; one disk thrown far away makes the grid
+    too large for the disks, and the cells are hashed (O(n) memory either way)."""
+    xs, ys = np.meshgrid(np.arange(30.0), np.arange(30.0))
+    x, y = xs.ravel(), ys.ravel()
+    r = np.full(x.size, 0.5)
+    dense = cell_sort(x, y, r, 0.1)
+    assert dense[0] and dense[1] * dense[2] == dense[3] and dense[3] <= 8 * x.size + 64
+    x[0] = 1e6
+    hashed = cell_sort(x, y, r, 0.1)
+    assert not hashed[0] and hashed[3] < 4 * x.size and hashed[11].shape == (x.size,)
+    assert np.array_equal(build_pair_list(x, y, r, 0.1)[1], build_pair_list_brute(x, y, r, 0.1)[1])
 
 
 def test_pair_list_cases():
