@@ -280,18 +280,21 @@ def forget_stale_cache() -> bool:
     stamp = hashlib.sha256(Path(nb.__file__).read_bytes()).hexdigest()[:16]
     funcs = (even_bounds, kick_bounds, check_bounds, build_pair_list_parallel,
              transfer_history_parallel, build_wall_list_parallel, split_cost_parallel)
-    mark = Path(funcs[0]._cache._cache_path) / NEIGHBOURS_STAMP
+    caches = [getattr(f, "_cache", None) for f in funcs]
+    if any(not hasattr(c, "_cache_path") for c in caches):
+        return False  # no on-disk cache (e.g. NUMBA_DISABLE_JIT): nothing can be stale
+    mark = Path(caches[0]._cache_path) / NEIGHBOURS_STAMP
     try:
         if mark.read_text() == stamp:
             return False
     except OSError:
         pass
-    for f in funcs:
-        f._cache.flush()
     try:
+        for c in caches:
+            c.flush()
         mark.write_text(stamp)
     except OSError:
-        pass
+        return False  # an unwritable cache: Numba will not save there either
     return True
 
 
