@@ -12,7 +12,11 @@ departure). From them it prints, per call of ``--steps`` steps:
   the earlier thread waits on average; a step loses about E|d| / 2 against perfect
   balance), and the share of E|d| from the 10 % most uneven steps;
 - for the serial kernel on the same scene, the same slow-step measure, so that the tails
-  can be compared: a tail that both kernels have does not change the speed-up.
+  can be compared, and its slow steps (over twice the median) that contain no list
+  rebuild: how many per second, how long, their share of the run, and how far apart the
+  long ones (over 100 µs) are. Such a stall of one vCPU delays a serial run by its length,
+  but both team threads (the other waits at the next barrier), and each of the two vCPUs
+  has its own.
 
 Usage::
 
@@ -63,12 +67,14 @@ def team_kernel(path: str, folder: Path):
 
 
 def serial_kernel(path: str, folder: Path):
-    """The serial ``advance`` at ``path`` with a time stamp ``ts[it]`` at each loop top."""
+    """The serial ``advance`` at ``path`` with a time stamp ``ts[it]`` at each loop top and
+    the rebuilds so far (pair and wall lists) in ``rb[it]``."""
     src = Path(path).read_text()
     a = src.index("def advance(")
     b = src.index("\n@njit", a)
-    body = _once(src[a:b], _TOP, _TOP + "        ts[it] = rdtsc()\n", "advance")
-    body = body.replace("def advance(n_steps,", "def advance(ts, n_steps,")
+    body = _once(src[a:b], _TOP, _TOP + "        ts[it] = rdtsc()\n"
+                 "        rb[it] = status[ST_REBUILDS] + status[ST_WALL_REBUILDS]\n", "advance")
+    body = body.replace("def advance(n_steps,", "def advance(ts, rb, n_steps,")
     return ptp.load_profiled(src[:a] + body + src[b:], folder, "rb_serial_steps")
 
 
@@ -97,7 +103,8 @@ def main() -> None:
     S = a.steps
     ts = np.zeros((S, 2, 5), dtype=np.int64)
     ss = np.zeros(S, dtype=np.int64)
-    tcall, scall = ptp.team_caller(tmod, team, ts), ptp.serial_caller(smod, serial, ss)
+    rb = np.zeros(S, dtype=np.int64)
+    tcall, scall = ptp.team_caller(tmod, team, ts), ptp.serial_caller(smod, serial, ss, rb)
     tcall(S)
     scall(S)
     us = 1e6 / ptp.tsc_hz(rdtsc)
@@ -120,6 +127,15 @@ def main() -> None:
         print(f"  kick c0 {np.median(kick[:, 0]):.2f}, c1 {np.median(kick[:, 1]):.2f}; force "
               f"phase (with the skin decision) c0 {np.median(force[:, 0]):.2f}, "
               f"c1 {np.median(force[:, 1]):.2f}")
+        sst = np.diff(ss.astype(float) * us)
+        slow = (sst > 2 * smed) & (np.diff(rb) == 0)
+        at = (ss[:-1][slow] - ss[0]) * us * 1e-3
+        long_at = at[sst[slow] > 100.0]
+        gap = f"{np.median(np.diff(long_at)):.2f} ms" if long_at.size > 2 else "-"
+        print(f"  serial slow steps without a rebuild: {slow.sum() / (sst.sum() * 1e-6):.0f} "
+              f"per s, mean {sst[slow].mean() if slow.any() else 0:.0f} us, "
+              f"{(sst[slow] - smed).sum() / sst.sum():.3f} of the run; those over 100 us "
+              f"recur every {gap} (median)")
         for name, q in (("barrier 1", 1), ("barrier 2", 3)):
             d = t[:, 1, q] - t[:, 0, q]
             ad = np.sort(np.abs(d))[::-1]
