@@ -20,13 +20,13 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import profile_team_phases as ptp  # noqa: E402
+from bench_lists_parallel import best  # noqa: E402
 
 _BUILD = "build_pair_list(x, y, r, skin)"
 
@@ -43,9 +43,7 @@ def measure(n: int, rounds: int, steps: int, folder: Path, warm: int = 0) -> Non
         eng = dem.Engine(scene)
         src = Path(eng.kernel_path).read_text()
         if patch is not None:
-            if src.count(patch[0]) != 1:
-                raise RuntimeError(f"the serial kernel no longer calls {patch[0]!r} once: update")
-            src = src.replace(*patch)
+            src = ptp.replace_exactly(src, *patch, 1, "the serial kernel")
         mod, _ = ptp.load_profiled(src, folder, f"rb_cells_{n}_{len(calls)}")
         calls[name], engines[name] = ptp.serial_caller(mod, eng), eng
     for c in calls.values():
@@ -64,14 +62,8 @@ def measure(n: int, rounds: int, steps: int, folder: Path, warm: int = 0) -> Non
           f"{int((r > 1).sum())} of {len(r)}")
     x, y, rr, skin = a["x"], a["y"], engines["dense grid"].r, engines["dense grid"].skin
     for label, mc in (("dense grid", -1), ("hashed cells", 0)):
-        build_pair_list(x, y, rr, skin, mc)
-        best = np.inf
-        for _ in range(5):
-            t0 = time.perf_counter()
-            for _ in range(20):
-                build_pair_list(x, y, rr, skin, mc)
-            best = min(best, (time.perf_counter() - t0) / 20)
-        print(f"  pair list alone, {label:13s} {best * 1e6:9.1f} us")
+        t = best(lambda mc=mc: build_pair_list(x, y, rr, skin, mc), 20)
+        print(f"  pair list alone, {label:13s} {t:9.1f} us")
     if not same:
         raise SystemExit("the two variants diverged: the lists differ")
 

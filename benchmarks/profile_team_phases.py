@@ -156,6 +156,14 @@ def apply_patches(body: str, patches, where: str) -> str:
     return body
 
 
+def replace_exactly(src: str, old: str, new: str, count: int, where: str) -> str:
+    """``src`` with the ``count`` occurrences of ``old`` replaced by ``new``; fewer or more
+    in the generated source ``where`` is an error (the patch needs updating)."""
+    if src.count(old) != count:
+        raise RuntimeError(f"{where} no longer contains {old.strip()!r} {count} times: update")
+    return src.replace(old, new)
+
+
 def round_order(keys, rnd: int) -> list:
     """``keys`` rotated by ``rnd`` places, so that over the rounds of an interleaved A/B
     every variant runs in every position equally often.
@@ -233,9 +241,7 @@ def _patched_kernel(path: str, folder: Path, kicks_apart: bool = False,
     if one_chunk:
         rest = apply_patches(rest, _ONE_CHUNK, "advance_team")
     for old, new, count in advance_swaps:
-        if rest.count(old) != count:
-            raise RuntimeError(f"advance_team no longer contains {old!r} {count} times: update")
-        rest = rest.replace(old, new)
+        rest = replace_exactly(rest, old, new, count, "advance_team")
     chunk = "nch - 1 - c" if swap_threads else "c"
     src = (src[:a] + prelude + body.replace("def team_chunk(c,", "def team_chunk(tw, c,")
            + rest.replace("def advance_team(bar,", "def advance_team(tw, bar,")

@@ -42,24 +42,19 @@ _B2 = ("        votes[gen & 1, c] = 1 if status[ST_CODE] != STATUS_OK else 0\n"
        "        gen = barrier(bar, nch, gen)\n")
 
 
-def _once(src: str, old: str, new: str, where: str) -> str:
-    if src.count(old) != 1:
-        raise RuntimeError(f"{where} no longer contains {old!r} once: update")
-    return src.replace(old, new)
-
-
 def team_kernel(path: str, folder: Path):
     """The team kernel at ``path`` with time stamps ``ts[it, c, 0..4]`` (its first argument):
     loop top, arrival at and departure from barrier 1, arrival at and departure from
     barrier 2."""
     src = Path(path).read_text()
     a, b = src.index("def team_chunk("), src.index("def advance_team(")
-    body = _once(src[a:b], _TOP, _TOP + "        ts[it, c, 0] = rdtsc()\n", "team_chunk")
-    body = _once(body, _B1, "            ts[it, c, 1] = rdtsc()\n" + _B1.replace(
-        "\n            dmax", "\n            ts[it, c, 2] = rdtsc()\n            dmax"), "team_chunk")
-    body = _once(body, _B2, _B2.replace("        gen = barrier", "        ts[it, c, 3] = rdtsc()\n"
-                                        "        gen = barrier")
-                 + "        ts[it, c, 4] = rdtsc()\n", "team_chunk")
+    b1 = _B1.replace("\n            dmax", "\n            ts[it, c, 2] = rdtsc()\n            dmax")
+    b2 = _B2.replace("        gen = barrier", "        ts[it, c, 3] = rdtsc()\n        gen = barrier")
+    body = src[a:b]
+    for old, new in ((_TOP, _TOP + "        ts[it, c, 0] = rdtsc()\n"),
+                     (_B1, "            ts[it, c, 1] = rdtsc()\n" + b1),
+                     (_B2, b2 + "        ts[it, c, 4] = rdtsc()\n")):
+        body = ptp.replace_exactly(body, old, new, 1, "team_chunk")
     body = body.replace("def team_chunk(c,", "def team_chunk(ts, c,")
     rest = (src[b:].replace("def advance_team(bar,", "def advance_team(ts, bar,")
             .replace("team_chunk(c, first,", "team_chunk(ts, c, first,"))
@@ -72,8 +67,9 @@ def serial_kernel(path: str, folder: Path):
     src = Path(path).read_text()
     a = src.index("def advance(")
     b = src.index("\n@njit", a)
-    body = _once(src[a:b], _TOP, _TOP + "        ts[it] = rdtsc()\n"
-                 "        rb[it] = status[ST_REBUILDS] + status[ST_WALL_REBUILDS]\n", "advance")
+    stamp = ("        ts[it] = rdtsc()\n"
+             "        rb[it] = status[ST_REBUILDS] + status[ST_WALL_REBUILDS]\n")
+    body = ptp.replace_exactly(src[a:b], _TOP, _TOP + stamp, 1, "advance")
     body = body.replace("def advance(n_steps,", "def advance(ts, rb, n_steps,")
     return ptp.load_profiled(src[:a] + body + src[b:], folder, "rb_serial_steps")
 

@@ -17,9 +17,13 @@ a handful of disks the serial functions are faster; the results are the same.
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
+
 import numpy as np
 from numba import njit, prange
 
+import dem.neighbours as _neighbours
 from dem.neighbours import (
     ROOM_PER_DISK,
     cell_sort,
@@ -272,12 +276,7 @@ def forget_stale_cache() -> bool:
     >>> forget_stale_cache()  # at import it has already run: nothing to do
     False
     """
-    import hashlib
-    from pathlib import Path
-
-    import dem.neighbours as nb
-
-    stamp = hashlib.sha256(Path(nb.__file__).read_bytes()).hexdigest()[:16]
+    stamp = hashlib.sha256(Path(_neighbours.__file__).read_bytes()).hexdigest()[:16]
     funcs = (even_bounds, kick_bounds, check_bounds, build_pair_list_parallel,
              transfer_history_parallel, build_wall_list_parallel, split_cost_parallel)
     caches = [getattr(f, "_cache", None) for f in funcs]

@@ -157,6 +157,15 @@ def _sort_row(out, s0, p):
         out[b + 1] = v
 
 
+@njit(cache=True, inline="always")
+def _in_reach(xi, yi, ri, xj, yj, rj, skin):
+    """Whether two disks' surfaces are closer than ``skin`` (the pair-list test)."""
+    dx = xi - xj
+    dy = yi - yj
+    cut = ri + rj + skin
+    return dx * dx + dy * dy < cut * cut
+
+
 @njit(cache=True)
 def _dense_rows(i0, i1, x, y, r, skin, cells, out, ends):
     """:func:`pair_rows` on a dense grid: per disk three runs of three cells."""
@@ -173,10 +182,7 @@ def _dense_rows(i0, i1, x, y, r, skin, cells, out, ends):
         for row in range(max(cy[i] - 1, 0), min(cy[i] + 1, ny - 1) + 1):
             for q in range(counts[row * nx + c0], counts[row * nx + c1 + 1]):
                 j = sid[q]
-                dx = xi - sx[q]
-                dy = yi - sy[q]
-                cut = ri + sr[q] + skin
-                if j > i and dx * dx + dy * dy < cut * cut:
+                if j > i and _in_reach(xi, yi, ri, sx[q], sy[q], sr[q], skin):
                     if p == cap:
                         return -1
                     out[p] = j
@@ -219,10 +225,7 @@ def _hashed_rows(i0, i1, x, y, r, skin, cells, out, ends):
                 # only the true neighbouring cells (the slot may hold others)
                 if abs(scx[q] - cxi) > 1 or abs(scy[q] - cyi) > 1:
                     continue
-                dx = xi - sx[q]
-                dy = yi - sy[q]
-                cut = ri + sr[q] + skin
-                if dx * dx + dy * dy < cut * cut:
+                if _in_reach(xi, yi, ri, sx[q], sy[q], sr[q], skin):
                     if p == cap:
                         return -1
                     out[p] = j
