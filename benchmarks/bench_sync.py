@@ -3,9 +3,11 @@
 * a Numba ``prange`` region over the threads with (almost) empty bodies, passing 1 and
   40 arrays (the regions kernel, ``advance_parallel``, opens two per step and passes ~45);
 * one spin barrier of :mod:`dem.spin_barrier` inside one open region (the team kernel,
-  ``advance_team``, meets at two per step), and the same barrier as it was before
-  session 8, with the arrivals and the generation on one cache line and the arrivals
-  reset by the last thread to arrive;
+  ``advance_team``, meets at two per step), and two alternatives: the barrier as it was
+  before session 8, with the arrivals and the generation on one cache line and the
+  arrivals reset by the last thread to arrive; and a *flag* barrier (session 11), in which
+  each thread only stores its own generation on its own cache line (a release store, no
+  read-modify-write) and waits for every other thread's line to reach it;
 * the work the chunked kernel adds: bench_kink (``--n`` disks) stepped by the serial
   kernel and by the regions kernel with two chunks run on *one* thread.
 
@@ -21,10 +23,24 @@ import time
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.core.extending import intrinsic
 
-from dem.spin_barrier import BAR_SIZE, atomic_add, barrier, rendezvous
+from dem.spin_barrier import (
+    BAR_SIZE,
+    SPINS_BEFORE_YIELD,
+    atomic_add,
+    atomic_load,
+    barrier,
+    cpu_relax,
+    rendezvous,
+    sched_yield,
+)
+from dem.spin_barrier import _element_ptr as element_ptr
 from dem.spin_barrier import _wait_while_equal as wait_while_equal
+
+#: first slot of the flag barrier's per-thread lines, after those of :mod:`dem.spin_barrier`
+FLAGS = BAR_SIZE
 
 _NAMES = [f"a{k}" for k in range(40)]
 _SRC = f"""
@@ -76,6 +92,64 @@ def barrier_one_line(bar, nth, gen):
     return gen + 1
 
 
+@intrinsic
+def atomic_store(typingctx, arr, idx, val):
+    """``arr[idx] = val`` as a release store (no read-modify-write; inside ``@njit`` only)."""
+    sig = types.void(arr, types.intp, types.int64)
+
+    def codegen(context, builder, signature, args):
+        i = context.cast(builder, args[1], signature.args[1], types.intp)
+        builder.store_atomic(args[2], element_ptr(context, builder, signature.args[0], args[0], i),
+                             "release", 8)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+def flag_state(nth: int) -> np.ndarray:
+    """A zeroed state array for :func:`barrier_flags` with ``nth`` threads (it also holds
+    :mod:`dem.spin_barrier`'s slots, so :func:`rendezvous` works on it)."""
+    return np.zeros(FLAGS + 8 * nth, dtype=np.int64)
+
+
+@njit
+def barrier_flags(bar, nth, gen, c):
+    """A barrier without read-modify-writes: thread ``c`` stores ``gen + 1`` on its own cache
+    line ``bar[FLAGS + 8 c]`` (release) and waits until every other thread's line holds at
+    least that (acquire loads). The last thread to arrive takes no line from the others
+    (the current barrier takes two), and the others see it after one transfer. The same
+    contract as :func:`dem.spin_barrier.barrier` plus the thread's index ``c``."""
+    g = gen + 1
+    atomic_store(bar, FLAGS + 8 * c, g)
+    for b in range(nth):
+        if b != c:
+            spins = 0
+            while atomic_load(bar, FLAGS + 8 * b) < g:
+                if spins < SPINS_BEFORE_YIELD:
+                    cpu_relax()
+                    spins += 1
+                else:
+                    sched_yield()
+    return g
+
+
+@njit
+def _team_body_flags(c, nth, bar, a, reps):
+    if not rendezvous(bar, nth, True):
+        a[c] = -1.0
+        return
+    gen = 0
+    for _ in range(reps):
+        a[c] += 1.0
+        gen = barrier_flags(bar, nth, gen, c)
+
+
+@njit(parallel=True)
+def team_flags(a, reps, bar, nth):
+    for c in prange(nth):
+        _team_body_flags(c, nth, bar, a, reps)
+
+
 def chunk_overhead(n: int, steps: int = 4000, repeats: int = 5) -> tuple[float, float]:
     """Seconds per step of bench_kink (``n`` disks): serial kernel, and two chunks of the
     regions kernel run on one thread (the work of a 2-thread step without the threads)."""
@@ -109,19 +183,22 @@ def main() -> None:
     nth, reps = a.threads, a.reps
     numba.set_num_threads(nth)
     arrs = [np.zeros(nth) for _ in _NAMES]
-    bar = np.zeros(BAR_SIZE, dtype=np.int64)
+    bar = flag_state(nth)
     regions1(arrs[0], 10, nth)
     regions40(*arrs, 10, nth)
     team(arrs[0], 10, bar, nth, barrier)
     bar[:] = 0
     team(arrs[0], 10, bar, nth, barrier_one_line)
+    bar[:] = 0
+    team_flags(arrs[0], 10, bar, nth)
     res: dict[str, float] = {}
     for _ in range(3):
         for name, fn in (("region, 1 array", lambda: regions1(arrs[0], reps, nth)),
                          ("region, 40 arrays", lambda: regions40(*arrs, reps, nth)),
                          ("spin barrier", lambda: team(arrs[0], reps, bar, nth, barrier)),
                          ("  one-line slots",
-                          lambda: team(arrs[0], reps, bar, nth, barrier_one_line))):
+                          lambda: team(arrs[0], reps, bar, nth, barrier_one_line)),
+                         ("  flags", lambda: team_flags(arrs[0], reps, bar, nth))):
             bar[:] = 0
             t0 = time.perf_counter()
             fn()

@@ -1,11 +1,14 @@
-"""Two session-8 changes undone one at a time, against the kernels as they are (bench_kink).
+"""Two session-8 changes undone one at a time, and one session-11 alternative, against the
+kernels as they are (bench_kink).
 
 - ``wall check at skin / 2``: the wall list rebuilt when a disk's displacement plus the
   terrain's exceeds half the skin (before session 8) instead of the whole skin
   (``dem.kernel.WALL_STALE``), in the serial and the team kernel;
 - ``barrier on one line``: the team kernel with the spin barrier of before session 8
   (arrivals and generation on one cache line, the arrivals reset by the last thread;
-  ``bench_sync.barrier_one_line``).
+  ``bench_sync.barrier_one_line``);
+- ``flag barrier``: the team kernel with ``bench_sync.barrier_flags`` (each thread stores its
+  own generation on its own line, no read-modify-write; tried in session 11, not adopted).
 
 Each variant is the generated source patched and compiled uncached; all run in
 interleaved rounds of 1,000 steps, the order rotated each round
@@ -58,10 +61,18 @@ def main() -> None:
             ("team, wall check at skin / 2", 2, (WALL_STALE, half)),
             ("team, barrier on one line", 2,
              (_BARRIER_IMPORT, "from bench_sync import barrier_one_line as barrier\n"
-                               "from dem.spin_barrier import rendezvous"))):
+                               "from dem.spin_barrier import rendezvous")),
+            ("team, flag barrier", 2, "flags")):
         eng = dem.Engine(scene, threads=threads, sync="team" if threads == 2 else "auto")
         src = Path(eng.kernel_path).read_text()
-        if patch is not None:
+        if patch == "flags":
+            src = ptp.replace_exactly(src, "gen = barrier(bar, nch, gen)",
+                                      "gen = barrier_flags(bar, nch, gen, c)", 2, "team_chunk")
+            src = ptp.replace_exactly(src, _BARRIER_IMPORT, _BARRIER_IMPORT
+                                      + "\nfrom bench_sync import barrier_flags", 1, "the kernel")
+            from bench_sync import flag_state
+            eng._team = (flag_state(2), *eng._team[1:])
+        elif patch is not None:
             if patch[0] not in src:
                 raise RuntimeError(f"the kernel no longer contains {patch[0]!r}: update")
             src = src.replace(patch[0], patch[1])
