@@ -70,7 +70,7 @@ def _team_body(c, nth, bar, a, reps, barrier_fn):
     gen = 0
     for _ in range(reps):
         a[c] += 1.0
-        gen = barrier_fn(bar, nth, gen)
+        gen = barrier_fn(bar, nth, gen, c)
 
 
 @njit(parallel=True)
@@ -80,10 +80,16 @@ def team(a, reps, bar, nth, barrier_fn):
 
 
 @njit
-def barrier_one_line(bar, nth, gen):
+def spin_barrier(bar, nth, gen, c):
+    """:func:`dem.spin_barrier.barrier` with the thread index the timing loop passes (unused)."""
+    return barrier(bar, nth, gen)
+
+
+@njit
+def barrier_one_line(bar, nth, gen, c=0):
     """The barrier before session 8: arrivals ``bar[0]`` and generation ``bar[1]`` on one
     cache line (a 16-byte aligned array keeps them together), the arrivals reset by the
-    last thread to arrive."""
+    last thread to arrive (``c``, the thread's index, unused)."""
     if atomic_add(bar, 0, 1) == nth - 1:
         bar[0] = 0
         atomic_add(bar, 1, 1)
@@ -133,23 +139,6 @@ def barrier_flags(bar, nth, gen, c):
     return g
 
 
-@njit
-def _team_body_flags(c, nth, bar, a, reps):
-    if not rendezvous(bar, nth, True):
-        a[c] = -1.0
-        return
-    gen = 0
-    for _ in range(reps):
-        a[c] += 1.0
-        gen = barrier_flags(bar, nth, gen, c)
-
-
-@njit(parallel=True)
-def team_flags(a, reps, bar, nth):
-    for c in prange(nth):
-        _team_body_flags(c, nth, bar, a, reps)
-
-
 def chunk_overhead(n: int, steps: int = 4000, repeats: int = 5) -> tuple[float, float]:
     """Seconds per step of bench_kink (``n`` disks): serial kernel, and two chunks of the
     regions kernel run on one thread (the work of a 2-thread step without the threads)."""
@@ -186,19 +175,19 @@ def main() -> None:
     bar = flag_state(nth)
     regions1(arrs[0], 10, nth)
     regions40(*arrs, 10, nth)
-    team(arrs[0], 10, bar, nth, barrier)
+    team(arrs[0], 10, bar, nth, spin_barrier)
     bar[:] = 0
     team(arrs[0], 10, bar, nth, barrier_one_line)
     bar[:] = 0
-    team_flags(arrs[0], 10, bar, nth)
+    team(arrs[0], 10, bar, nth, barrier_flags)
     res: dict[str, float] = {}
     for _ in range(3):
         for name, fn in (("region, 1 array", lambda: regions1(arrs[0], reps, nth)),
                          ("region, 40 arrays", lambda: regions40(*arrs, reps, nth)),
-                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth, barrier)),
+                         ("spin barrier", lambda: team(arrs[0], reps, bar, nth, spin_barrier)),
                          ("  one-line slots",
                           lambda: team(arrs[0], reps, bar, nth, barrier_one_line)),
-                         ("  flags", lambda: team_flags(arrs[0], reps, bar, nth))):
+                         ("  flags", lambda: team(arrs[0], reps, bar, nth, barrier_flags))):
             bar[:] = 0
             t0 = time.perf_counter()
             fn()
