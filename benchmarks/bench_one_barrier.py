@@ -252,19 +252,20 @@ def main() -> None:
     scene = dem.load_scene("bench_kink", n_particles=a.n, n_steps=10**8)
     numba.set_num_threads(2)
     folder = Path(tempfile.mkdtemp())
-    names = ["serial", "team, as is", "team, as is (copy)"]
-    names += [f"one barrier, shift {s:g}" for s in a.shifts]
+    # the one-barrier variants by name, with their shift
+    shifts = {f"one barrier, shift {s:g}": s for s in a.shifts}
+    names = ["serial", "team, as is", "team, as is (copy)", *shifts]
     calls, engines = {}, {}
     for k, name in enumerate(names):
         threads = 1 if name == "serial" else 2
         eng = dem.Engine(scene, threads=threads, sync="team" if threads == 2 else "auto")
         src = Path(eng.kernel_path).read_text()
-        if name.startswith("one barrier"):
-            src = one_barrier_source(src, a.shifts[k - 3])
+        if name in shifts:
+            src = one_barrier_source(src, shifts[name])
         mod, _ = ptp.load_profiled(src, folder, f"rb_one_barrier_{k}")
         if name == "serial":
             calls[name] = ptp.serial_caller(mod, eng)
-        elif name.startswith("one barrier"):
+        elif name in shifts:
             calls[name] = _one_barrier_caller(mod, eng)
         else:
             calls[name] = ptp.team_caller(mod, eng)
@@ -287,7 +288,7 @@ def main() -> None:
     for k in names[1:]:
         sp = serial / np.array(times[k])
         line = f"  {k:26s} speed-up over serial: median {np.median(sp):.3f}"
-        if k.startswith("one barrier") or k.endswith("(copy)"):
+        if k in shifts or k.endswith("(copy)"):
             r = as_is / np.array(times[k])
             line += (f"; as is / this: median {np.median(r):.3f} (quartiles "
                      f"{np.percentile(r, 25):.3f}, {np.percentile(r, 75):.3f}), this faster in "
