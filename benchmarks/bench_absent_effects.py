@@ -20,11 +20,9 @@ The ratio generated/hand is the cost of absent terms (target ≤ 1.02).  Usage::
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import time
 
 import numpy as np
+from _common import describe_machine, interleaved
 from numba import njit
 
 import dem
@@ -54,7 +52,7 @@ def hand_advance(n_steps, dt, x, y, vx, vy, fx, fy, r, m, inv_m, g, kn, zeta, se
     floor contact, total terrain force, second-order dashpot work (previous dashpot
     force per contact, carried across rebuilds).  No friction, no stress proxy."""
     n = x.shape[0]
-    # the engine's skin checks (dem.kernel.REBUILD_SRC): the pair list against the
+    # the engine's skin checks (dem.kernel.snippets.REBUILD_SRC): the pair list against the
     # displacement less a common drift c (the last step's bounding-box centre), the wall
     # list against the absolute displacement since its own build
     cx = ref_c[0]
@@ -221,6 +219,7 @@ def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
     st = hand.state
     kn = scene.effects["contact"].kernel_params(scene)["kn"]
     zeta = scene.effects["contact"].kernel_params(scene)["zeta"]
+    g = scene.effects["gravity"].values["g"]
     lists = [st["nl_start"], st["nl_j"], st["wl_start"], st["wl_seg"],
              np.zeros(st["nl_j"].shape[0]), np.zeros(st["wl_seg"].shape[0])]
     acc = np.zeros(4)
@@ -229,7 +228,7 @@ def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
 
     def hand_step(k: int) -> None:
         out = hand_advance(k, hand.dt, st["x"], st["y"], st["vx"], st["vy"], st["fx"],
-                           st["fy"], hand.r, hand.m, hand.inv_m, hand.g, kn, zeta, hand.seg,
+                           st["fy"], hand.r, hand.m, hand.inv_m, g, kn, zeta, hand.seg,
                            hand.skin, *lists[:4], st["ref_x"], st["ref_y"], st["wref_x"], st["wref_y"],
                            st["ref_c"], acc, status,
                            scene.run.max_overlap, *lists[4:])
@@ -239,13 +238,10 @@ def run(n: int = 2000, steps: int = 3000, repeats: int = 5) -> dict[str, float]:
     gen.advance(5)
     dec.advance(5)
     hand_step(5)
-    best = {"generated": np.inf, "hand": np.inf, "declared": np.inf}
-    for _ in range(repeats):
-        for name, fn in (("generated", gen.advance), ("hand", hand_step),
-                         ("declared", dec.advance)):
-            t0 = time.perf_counter()
-            fn(steps)
-            best[name] = min(best[name], time.perf_counter() - t0)
+    times = interleaved({"generated": lambda: gen.advance(steps),
+                         "hand": lambda: hand_step(steps),
+                         "declared": lambda: dec.advance(steps)}, repeats)
+    best: dict[str, float] = {name: min(t) for name, t in times.items()}
     best["n"] = scene.n_particles
     best["steps"] = steps
     return best
@@ -258,9 +254,9 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     a = ap.parse_args()
     res = run(a.n, a.steps, a.repeats)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"{platform.python_implementation()} {platform.python_version()}; "
-          f"N = {res['n']}, {res['steps']} steps, best of {a.repeats}, 1 thread")
+    print(describe_machine())
+    print(f"N = {res['n']}, {res['steps']} steps, best of {a.repeats} interleaved rounds, "
+          f"1 thread")
     for k in ("hand", "generated", "declared"):
         ps = res["n"] * res["steps"] / res[k]
         print(f"  {k:9s} {res[k]:8.4f} s  {ps:.3e} particle-steps/s  "

@@ -24,31 +24,17 @@ Run ``python benchmarks/bench_boost.py [--quick] [--n N]``; reuse with :func:`ru
 from __future__ import annotations
 
 import argparse
-import math
-import os
-import platform
 import time
-from collections.abc import Callable
 from typing import Any
 
 import mpmath as mp
 import numpy as np
+from _common import best_time, describe_machine
 
 import boost
 from boost import sectors
 
 N_REF = 200  # subsample size of the 50-digit accuracy checks
-
-
-def _best_time(fn: Callable[[], Any], repeats: int, min_total_s: float = 0.2) -> float:
-    """Best wall time of ``fn()`` over at least ``repeats`` calls (and ``min_total_s``)."""
-    best, total, n = math.inf, 0.0, 0
-    while n < repeats or (total < min_total_s and n < 50):
-        t0 = time.perf_counter()
-        fn()
-        dt = time.perf_counter() - t0
-        best, total, n = min(best, dt), total + dt, n + 1
-    return best
 
 
 def _inputs(n: int, seed: int = 0) -> dict[str, np.ndarray]:
@@ -139,7 +125,7 @@ def run(n_points: int = 1_000_000, quick: bool = False, seed: int = 0) -> list[d
     for method, fn in (("numba kernel", boost.boost_ratio),
                        ("numpy", sectors._boost_ratio_numpy)):
         got = np.asarray(fn(*args))
-        t = _best_time(lambda fn=fn: fn(*args), repeats)
+        t = best_time(lambda fn=fn: fn(*args), repeats, 0.2)
         rows.append(_row("boost_ratio", method, n_points, None, t,
                          _max_rel_vs_mp(got[idx], ref), "max rel err vs mpmath-50"))
 
@@ -148,7 +134,7 @@ def run(n_points: int = 1_000_000, quick: bool = False, seed: int = 0) -> list[d
     exact = np.asarray(boost.lab_frame_boost_ratio(*largs))
     with mp.workdps(50):
         ref = [_mp_lab(*(float(a[i]) for a in largs)) for i in idx]
-    t = _best_time(lambda: boost.lab_frame_boost_ratio(*largs), repeats)
+    t = best_time(lambda: boost.lab_frame_boost_ratio(*largs), repeats, 0.2)
     rows.append(_row("lab_frame_boost_ratio", "exact", n_points, None, t,
                      _max_rel_vs_mp(exact[idx], ref), "max rel err vs mpmath-50"))
 
@@ -162,7 +148,7 @@ def run(n_points: int = 1_000_000, quick: bool = False, seed: int = 0) -> list[d
     for use_points, rtol in quad_cases:
         kw = {"method": "quad", "rtol": rtol, "quad_points": use_points}
         q = np.asarray(boost.lab_frame_boost_ratio(*q_args, **kw))
-        t = _best_time(lambda kw=kw: boost.lab_frame_boost_ratio(*q_args, **kw), 1, 0.0)
+        t = best_time(lambda kw=kw: boost.lab_frame_boost_ratio(*q_args, **kw), 1)
         err = float(np.max(np.abs(q / exact[:nq] - 1.0)))
         label = f"quad rtol={rtol:g}" + (" +points" if use_points else " adaptive")
         rows.append(_row("lab_frame_boost_ratio", label, nq, None, t, err,
@@ -184,7 +170,7 @@ def run(n_points: int = 1_000_000, quick: bool = False, seed: int = 0) -> list[d
         rows.append(_row("lab_frame_boost_ratio", "mc", npts, ns, t, float(np.median(rel)),
                          f"median rel err vs exact (median rel std err {rse:.2g})"))
 
-    # --- power-law moment (colleague's module) --------------------------------------------
+    # --- power-law moment ---------------------------------------------------------------
     rng = np.random.default_rng(seed + 1)
     alpha = rng.uniform(0.0, 2.0, n_points)
     alpha[: n_points // 10] = 0.8 + rng.uniform(-1e-9, 1e-9, n_points // 10)  # s ~ 0
@@ -196,7 +182,7 @@ def run(n_points: int = 1_000_000, quick: bool = False, seed: int = 0) -> list[d
     else:
         with mp.workdps(50):
             ref = [_mp_moment(1.0, 1.0, float(alpha[i]), 10.0, 0.2, 1.0, 1e6) for i in idx]
-        t = _best_time(lambda: boost.powerlaw_moment(*pw), repeats)
+        t = best_time(lambda: boost.powerlaw_moment(*pw), repeats, 0.2)
         rows.append(_row("powerlaw_moment", "closed form", n_points, None, t,
                          _max_rel_vs_mp(got[idx], ref), "max rel err vs mpmath-50"))
     return rows
@@ -229,9 +215,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--n", type=int, default=1_000_000, help="array size (default 1e6)")
     p.add_argument("--quick", action="store_true", help="smaller batches, fewer repeats")
     a = p.parse_args(argv)
-    print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
-          f"cpu_count={os.cpu_count()} | python {platform.python_version()} | "
-          f"numpy {np.__version__}")
+    print(describe_machine())
     print(f"N = {a.n:,} points per vectorised call; single process, single thread; "
           f"best of repeats (quad/mc: one call)")
     rows = run(n_points=a.n, quick=a.quick)

@@ -7,7 +7,7 @@ contacts with tangential history, walls), measured in one run on this machine:
   N ≈ 1e3, 1e4, 1e5 (best of ``--repeats``, interleaved), and the speed-up; 2 threads
   with the spin-barrier team kernel (``sync = "team"``) and with two Numba parallel
   regions per step (``sync = "regions"``), and which one ``sync = "auto"`` picks;
-* the machine's own 2-thread ceiling (``machine_ceiling.py``), in the same run;
+* the machine's own 2-thread ceiling (``_common.parallel_ceiling``), in the same run;
 * cold start (a fresh process with an empty kernel cache: code generation + Numba
   compilation + the first steps) vs warm start (a second fresh process reusing the
   cache, ``cache=True``);
@@ -17,7 +17,10 @@ contacts with tangential history, walls), measured in one run on this machine:
 The comparison with LAMMPS (same scene, same run) is ``benchmarks/bench_vs_lammps.py``.
 Usage::
 
-    python benchmarks/bench_dem.py [--sizes 1000 10000 100000] [--repeats 3]
+    python benchmarks/bench_dem.py [--sizes 1000 10000 100000] [--repeats 3] [--no-memory]
+                                   [--json PATH | --no-json]
+
+The figures go to ``docs/benchmarks/bench_dem.json`` unless ``--json PATH`` or ``--no-json``.
 """
 
 from __future__ import annotations
@@ -25,13 +28,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
-import time
 
-from machine_ceiling import parallel_ceiling
+from _common import add_json_option, describe_machine, interleaved, parallel_ceiling, write_json
 
 STEPS = {1000: 4000, 10000: 1000, 100000: 150}
 
@@ -77,12 +78,9 @@ def throughput(sizes: list[int], repeats: int) -> list[dict]:
         auto = dem.Engine(scene, threads=2).sync
         for eng in engines.values():
             eng.advance(20)  # compile / warm up
-        best = dict.fromkeys(engines, 0.0)
-        for _ in range(repeats):
-            for th, eng in engines.items():
-                t0 = time.perf_counter()
-                eng.advance(steps)
-                best[th] = max(best[th], scene.n_particles * steps / (time.perf_counter() - t0))
+        calls = {th: (lambda e=eng, s=steps: e.advance(s)) for th, eng in engines.items()}
+        times = interleaved(calls, repeats)
+        best = {th: scene.n_particles * steps / min(t) for th, t in times.items()}
         rows.append({"n": scene.n_particles, "steps": steps, "ps_1": best[1], "ps_2": best[2],
                      "speedup": best[2] / best[1], "sync_2": engines[2].sync, "auto": auto,
                      "ps_2_regions": best["2r"], "speedup_regions": best["2r"] / best[1]})
@@ -108,29 +106,19 @@ def memory_per_particle() -> dict:
             "data_bytes_per_particle": big["data_bytes"] / big["n"], "n": big["n"]}
 
 
-def _cpu() -> str:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[1000, 10000, 100000])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--json", default=None, help="also write the numbers to this file")
+    ap.add_argument("--no-memory", action="store_true",
+                    help="skip the memory measurement (it builds N = 1e5)")
+    add_json_option(ap, "bench_dem")
     a = ap.parse_args()
-    print(f"machine: {_cpu()}, {os.cpu_count()} cores; threading layer "
-          f"{os.environ.get('NUMBA_THREADING_LAYER', 'omp (rockboost default)')}")
+    print(describe_machine())
     rows = throughput(a.sizes, a.repeats)
     ceiling = parallel_ceiling()
     print(f"2-thread ceiling of this machine now (independent compute loops, "
-          f"benchmarks/machine_ceiling.py): {ceiling:.2f}")
+          f"_common.parallel_ceiling): {ceiling:.2f}")
     print(f"{'N':>8} {'steps':>6} {'1 thread ps/s':>14} {'2 thr. team':>12} {'speed-up':>9}"
           f" {'2 thr. regions':>15} {'speed-up':>9} {'auto':>8}")
     for r in rows:
@@ -139,15 +127,13 @@ def main() -> None:
     st = start_times()
     print(f"start (fresh process, N = 1e3, 10 steps): cold {st['cold_s']:.1f} s (empty "
           f"kernel cache: generate + compile), warm {st['warm_s']:.1f} s (cached)")
-    mem = memory_per_particle()
-    print(f"memory at N = {mem['n']}: {mem['rss_bytes_per_particle']:.0f} B per particle "
-          f"(resident growth while building and running the engine), "
-          f"{mem['data_bytes_per_particle']:.0f} B per particle in its state arrays")
-    if a.json:
-        with open(a.json, "w") as fh:
-            json.dump({"throughput": rows, "start": st, "memory": mem, "cpu": _cpu(),
-                       "ceiling_2_threads": ceiling}, fh,
-                      indent=2)
+    mem = None if a.no_memory else memory_per_particle()
+    if mem is not None:
+        print(f"memory at N = {mem['n']}: {mem['rss_bytes_per_particle']:.0f} B per particle "
+              f"(resident growth while building and running the engine), "
+              f"{mem['data_bytes_per_particle']:.0f} B per particle in its state arrays")
+    write_json(a, {"throughput": rows, "start": st, "memory": mem,
+                   "ceiling_2_threads": ceiling})
 
 
 if __name__ == "__main__":

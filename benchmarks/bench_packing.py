@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _common import describe_machine
 
 from dem.joints import (
     ZHAO2018_CONFIGS,
@@ -108,6 +109,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--csv", type=Path, help="write the joint table here")
     args = ap.parse_args(argv)
     sizes = [1_000, 20_000] if args.quick else [1_000, 20_000, 100_000]
+    print(describe_machine())
 
     print("dense_block (method 'tangency', one core, radii uniform in [r_min, r_max]):")
     print(f"{'radii':30s} {'n':>8s} {'porosity':>9s} {'time [s]':>9s} {'bonds/disk':>10s}")

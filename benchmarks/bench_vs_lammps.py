@@ -12,12 +12,17 @@ once (``dem.lammps.export``); then, interleaved and repeated (best of ``--repeat
 Cold start (N = 1e4): the first ``Engine`` + ``advance(1)`` in a process with an empty
 kernel cache (Numba compile included) vs a second process that finds the cache.
 
-At the end, the two 2-thread ceilings of the host in those minutes: independent compute
-loops (``machine_ceiling.py``) and two independent serial DEM runs of the first size at
-once (``workload_ceiling.py``, at most 5,000 disks), the most a 2-thread kernel could gain.
+At the end, the host's 2-thread ceiling in those minutes (independent compute loops,
+``_common.parallel_ceiling``), the most any 2-thread code could gain.
+
+``--reference`` times LAMMPS alone on its own reference input (``in.kink2d``, shipped in
+``dem.lammps``) for both pair styles, ``gran/hooke`` and ``gran/hooke/history``, on 1 and 2
+ranks, with LAMMPS's breakdown of the loop time (Pair, Neigh, Comm, Modify, Other).
 
 Run: ``python benchmarks/bench_vs_lammps.py [--sizes 10000 100000] [--steps 5000 1000]
-[--repeats 3] [--json out.json]``.  Needs ``lmp`` (and ``mpirun`` for 2 ranks).
+[--repeats 3] [--json PATH | --no-json] [--reference]``.  Needs ``lmp`` (and ``mpirun``
+for 2 ranks); without it the script says so in one line and exits.  The figures go to
+``docs/benchmarks/bench_vs_lammps.json`` unless ``--json PATH`` or ``--no-json``.
 
 Examples
 --------
@@ -36,6 +41,8 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any
+
+from _common import RESULTS_DIR, add_json_option, machine, parallel_ceiling, write_json
 
 WARMUP = 200
 
@@ -81,14 +88,47 @@ def _spawn(n: int, steps: int, threads: int, cold: bool = False,
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+def reference(sizes: list[int], steps: list[int], ranks: list[int]) -> list[dict[str, Any]]:
+    """LAMMPS alone on ``in.kink2d``: one row per size, pair style and rank count (2+ ranks
+    with static and dynamic balancing), 1,000 untimed equilibration steps first."""
+    from dem.lammps.runner import kink2d_input, run_lammps
+
+    rows = []
+    for n, s in zip(sizes, steps, strict=True):
+        for pstyle in ("gran/hooke", "gran/hooke/history"):
+            for np_ in ranks:
+                variables = {"N": n, "nsteps": s, "nequil": 1000, "pstyle": pstyle,
+                             "wstyle": pstyle.removeprefix("gran/"), "bal": int(np_ > 1),
+                             "limdamp": 0}
+                with kink2d_input() as inp:
+                    run = run_lammps(inp, variables, np=np_, timeout=3600)
+                last = run.last
+                pct = last.timing_percent
+                row = {"pstyle": pstyle, "np": np_, "natoms": last.natoms, "steps": last.nsteps,
+                       "loop_s": last.loop_time, "rate": last.particle_steps_per_second,
+                       **{k.lower() + "_pct": pct.get(k, float("nan"))
+                          for k in ("Pair", "Neigh", "Comm", "Modify", "Other")},
+                       "version": run.version}
+                rows.append(row)
+                print(f"  {pstyle:19s} ranks={np_} N={row['natoms']:7d} S={row['steps']:6d} "
+                      f"loop {row['loop_s']:8.3f} s  {row['rate']:.3e} particle-steps/s  "
+                      f"pair {row['pair_pct']:.0f} % neigh {row['neigh_pct']:.0f} % "
+                      f"comm {row['comm_pct']:.0f} % modify {row['modify_pct']:.0f} %",
+                      flush=True)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark (module docstring); returns 0, or 2 without LAMMPS."""
+    """Run the benchmark (module docstring); returns 0 (also when LAMMPS is absent)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[10000, 100000])
     ap.add_argument("--steps", type=int, nargs="+", default=[5000, 1000])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--cores", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--json", default=None)
+    ap.add_argument("--reference", action="store_true",
+                    help="LAMMPS alone on in.kink2d, both pair styles (writes JSON only to "
+                         "an explicit --json)")
+    add_json_option(ap, "bench_vs_lammps")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--cold", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--n", type=int, default=0, help=argparse.SUPPRESS)
@@ -97,23 +137,28 @@ def main(argv: list[str] | None = None) -> int:
     if args.worker:
         print(json.dumps(worker(args.n, args.steps[0], args.threads, args.cold)))
         return 0
-
-    import numpy as np
-    from machine_ceiling import parallel_ceiling
-    from workload_ceiling import workload_ceiling
-
-    import dem
-    from dem.lammps.compare import machine
-    from dem.lammps.export import export_scene
-    from dem.lammps.runner import INSTALL_HINT, find_lmp, run_lammps
-
-    if find_lmp() is None:
-        print(f"LAMMPS not found: {INSTALL_HINT}", file=sys.stderr)
-        return 2
     if len(args.steps) != len(args.sizes):
         ap.error("--steps needs one value per --sizes value")
+
+    from dem.lammps.runner import INSTALL_HINT, find_lmp, find_mpirun, run_lammps
+
+    if find_lmp() is None:
+        print(f"LAMMPS not found, nothing to compare: {INSTALL_HINT}")
+        return 0
+    if any(c > 1 for c in args.cores) and find_mpirun() is None:
+        print("mpirun not found: LAMMPS and rockboost on 1 core only")
+        args.cores = [c for c in args.cores if c == 1]
     mach = machine()
     print(f"machine: {mach['cpu']}, {mach['cores']} logical cores; {mach['platform']}")
+    if args.reference:
+        rows = reference(args.sizes, args.steps, args.cores)
+        if args.json != RESULTS_DIR / "bench_vs_lammps.json":
+            write_json(args, {"reference": rows}, mach)
+        return 0
+
+    import dem
+    from dem.lammps.export import export_scene
+
     print(f"rockboost: warm Engine.advance after {WARMUP} warm-up steps, fresh process per "
           "measurement; LAMMPS: Loop time (setup excluded); best of "
           f"{args.repeats}, interleaved")
@@ -145,14 +190,9 @@ def main(argv: list[str] | None = None) -> int:
         cold = _spawn(n0, 1, 1, cold=True, cache=cache)
         warm = _spawn(n0, 1, 1, cold=True, cache=cache)
     ceiling = parallel_ceiling()
-    step_ceiling = workload_ceiling(n=min(args.sizes[0], 5000), steps=2000, rounds=10)
     print()
     print(f"2-thread ceiling of this machine at the end of the run (independent compute "
-          f"loops, benchmarks/machine_ceiling.py): {ceiling:.2f}")
-    q = np.percentile(step_ceiling["rounds"], [25, 75])
-    print(f"2-thread ceiling of the DEM step at N = {step_ceiling['n_disks']} (two independent "
-          f"serial runs at once, benchmarks/workload_ceiling.py): median "
-          f"{step_ceiling['ceiling']:.2f} (quartiles {q[0]:.2f}, {q[1]:.2f})")
+          f"loops): {ceiling:.2f}")
     print("| N | steps | cores | LAMMPS (particle-steps/s) | rockboost | rockboost/LAMMPS |")
     print("|---|---|---|---|---|---|")
     for r in rows:
@@ -161,15 +201,18 @@ def main(argv: list[str] | None = None) -> int:
                f"{'s' if r['cores'] > 1 else ''})")
         print(f"| {r['n']} | {r['steps']} | {lab} | {r['lammps']:.3e} | {r['rockboost']:.3e} | "
               f"{r['ratio']:.2f} |")
+    for n in sorted({r["n"] for r in rows}):
+        by = {r["cores"]: r for r in rows if r["n"] == n}
+        if 1 in by and 2 in by:
+            print(f"2-core speed-up at N = {n}: rockboost "
+                  f"{_ratio(by[2]['rockboost'], by[1]['rockboost']):.2f}, LAMMPS "
+                  f"{_ratio(by[2]['lammps'], by[1]['lammps']):.2f}")
     print(f"\ncold start (N = {cold['n']}, 1 thread): first Engine + advance(1) "
           f"{cold['first_call_s']:.2f} s with an empty kernel cache (Numba compile), "
           f"{warm['first_call_s']:.2f} s in a second process with the cache; import + scene "
           f"{warm['import_load_s']:.2f} s")
-    if args.json:
-        Path(args.json).write_text(json.dumps({"machine": mach, "rows": rows,
-                                               "cold": cold, "cached": warm,
-                                               "ceiling_2_threads": ceiling,
-                                               "ceiling_dem_step": step_ceiling}, indent=2))
+    write_json(args, {"rows": rows, "cold": cold, "cached": warm,
+                      "ceiling_2_threads": ceiling}, mach)
     return 0
 
 

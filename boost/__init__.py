@@ -10,9 +10,14 @@ Examples
 >>> import boost
 >>> round(float(boost.boost_ratio(70.0, 10.0, 20.0)), 4)
 0.4241
+
+``import boost`` stays light (NumPy only): SciPy is imported inside the functions that use it,
+and :mod:`boost.symbolic` (SymPy) on first access of ``boost.symbolic``.
 """
 
-from boost import symbolic
+import importlib as _importlib
+from typing import Any as _Any
+
 from boost.fragments import fit_fractal, fit_weibull, fragmentation_degree
 from boost.materials import (
     contact_time,
@@ -56,3 +61,25 @@ __all__ = [
     "damping_ratio_from_restitution",
     "restitution_from_damping_ratio",
 ]
+
+_LAZY_SUBMODULES = ("symbolic",)
+
+
+def __getattr__(name: str) -> _Any:
+    """Import the heavy submodule ``boost.symbolic`` (SymPy) on first access.
+
+    Examples
+    --------
+    >>> import boost
+    >>> boost.symbolic.__name__
+    'boost.symbolic'
+    """
+    if name in _LAZY_SUBMODULES:
+        module = _importlib.import_module(f"boost.{name}")
+        globals()[name] = module
+        return module
+    raise AttributeError(f"module 'boost' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -30,7 +30,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["as_float_array", "check_range", "check_nonnegative", "check_choice", "scalar_or_array"]
+__all__ = ["as_float_array", "check_range", "check_nonnegative", "check_choice", "scalar_or_array",
+           "check_where", "finite_array", "finite_result", "plain"]
 
 
 def _fmt_bound(x: float) -> str:
@@ -144,7 +145,7 @@ def check_range(
         rng = _fmt_range(lo, hi, lo_open, hi_open)
         unit = f" ({units})" if units else ""
         raise ValueError(f"{name} must be in {rng}{unit}; got {got!r}{loc}")
-    return arr
+    return np.asarray(arr + 0.0)   # -0.0 -> +0.0: a signed zero must not turn inf into -inf
 
 
 def check_nonnegative(name: str, value: ArrayLike, units: str = "") -> NDArray[np.float64]:
@@ -213,9 +214,38 @@ def finite_array(name: str, x: ArrayLike) -> NDArray[np.float64]:
     >>> finite_array("speed", [1, 2]).tolist()
     [1.0, 2.0]
     """
-    a = np.asarray(x, dtype=float)
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real number or array of real numbers; "
+                         f"got {x!r}") from exc
     check_where(name, a, np.isfinite(a), "finite")
-    return a
+    return np.asarray(a + 0.0)   # -0.0 -> +0.0 (see check_range)
+
+
+def finite_result(what: str, value: ArrayLike, depends_on: str) -> NDArray[Any]:
+    """Return ``value`` if it is finite everywhere, else raise a one-line ValueError.
+
+    For results that overflow the float64 range (``|x| > 1.8e308``) although every input is
+    valid: the message names the quantity and the parameters it grows with, instead of
+    returning ``inf`` (or a NaN computed from it).  Callers compute ``value`` under
+    ``np.errstate(over="ignore", ...)`` so that no RuntimeWarning precedes the error.
+
+    Examples
+    --------
+    >>> finite_result("runout R", [1.0, 2.0], "horizontal_speed**2 / friction").tolist()
+    [1.0, 2.0]
+    >>> finite_result("runout R", float("inf"), "horizontal_speed**2 / friction")
+    Traceback (most recent call last):
+    ...
+    ValueError: runout R overflows float64 (|R| > 1.8e308) for these inputs; it grows with horizontal_speed**2 / friction
+    """
+    arr = np.asarray(value)
+    if not np.all(np.isfinite(arr)):
+        symbol = what.split()[-1]
+        raise ValueError(f"{what} overflows float64 (|{symbol}| > 1.8e308) for these inputs; "
+                         f"it grows with {depends_on}")
+    return arr
 
 
 def plain(x: ArrayLike) -> float | bool | NDArray[Any]:

@@ -1,4 +1,4 @@
-"""Fragment size statistics (Zhao et al. 2017/2018, Tangjia 2020; MODEL.md §6).
+"""Fragment size statistics (Zhao et al. 2017/2018, Tangjia 2020; docs/model.md#fragment-statistics).
 
 * Weibull (Rosin-Rammler) cumulative **mass** fraction ``P(d) = 1 - exp(-(d/d_c)**nu)``;
 * fractal number-size law ``N(>d) = C d**(-D)``;
@@ -31,9 +31,9 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import optimize, stats
 
 from boost._validate import check_where as _check
+from boost._validate import finite_result as _finite
 
 __all__ = [
     "WeibullFit",
@@ -53,8 +53,13 @@ def _sizes(sizes: ArrayLike, name: str = "sizes") -> np.ndarray:
     if d.size < 3:
         raise ValueError(f"{name} must hold at least 3 values; got {d.size}")
     _check(name, d, np.isfinite(d) & (d > 0), "finite and > 0 (m or dimensionless)")
-    if np.ptp(d) == 0:
-        raise ValueError(f"{name} must not all be equal; got {d[0]!r} for all")
+    if np.ptp(d) == 0 or np.ptp(np.log(d)) == 0:   # the fits work on log sizes
+        raise ValueError(f"{name} must not all be equal (also after taking logarithms); "
+                         f"got {d[0]!r} for all")
+    with np.errstate(over="ignore"):
+        spread = d.max() / d.min()
+    _check(f"max({name}) / min({name})", spread, np.isfinite(spread) & (spread < 1e300),
+           "< 1e300")
     return d
 
 
@@ -155,7 +160,7 @@ def _hazen(d: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _weibull_mle(d: np.ndarray, w: np.ndarray) -> tuple[float, float, np.ndarray]:
     """Weighted Weibull MLE (weights sum to 1) and its sandwich covariance of (d_c, nu)."""
-    x = np.log(d / np.exp(np.sum(w * np.log(d))))  # centred log sizes (scale invariance)
+    x = np.log(d) - np.sum(w * np.log(d))  # centred log sizes (scale invariance)
     xbar = np.sum(w * x)
 
     def score(nu: float) -> float:
@@ -172,7 +177,12 @@ def _weibull_mle(d: np.ndarray, w: np.ndarray) -> tuple[float, float, np.ndarray
         lo /= 2.0
         if lo < 1e-12:
             raise ValueError("sizes: Weibull fit does not converge")
-    nu = optimize.brentq(score, lo, hi, xtol=1e-14, rtol=4 * np.finfo(float).eps)
+    from scipy import optimize  # imported here: scipy costs ~0.5 s at `import boost`
+
+    try:
+        nu = optimize.brentq(score, lo, hi, xtol=1e-14, rtol=4 * np.finfo(float).eps)
+    except ValueError as exc:  # a NaN score: degenerate weights
+        raise ValueError(f"sizes: Weibull fit does not converge ({exc})") from None
     xm = x.max()
     log_dc_centred = xm + np.log(np.sum(w * np.exp(nu * (x - xm)))) / nu
     d_c = float(np.exp(log_dc_centred + np.sum(w * np.log(d))))
@@ -231,19 +241,43 @@ def fit_weibull(
     if masses is None:
         if dimension not in (2, 3):
             raise ValueError(f"dimension must be 2 or 3; got {dimension!r}")
-        w = d**dimension
+        with np.errstate(under="ignore"):
+            w = (d / d.max()) ** dimension     # scaled: no overflow of d**3, same weights
     else:
         w = np.asarray(masses, dtype=float)
         if w.shape != d.shape:
             raise ValueError(f"masses must have the shape of sizes {d.shape}; got {w.shape}")
         _check("masses", w, np.isfinite(w) & (w > 0), "finite and > 0 (kg)")
+        w = w / w.max()
     w = w / w.sum()
+    if method not in ("mle", "lsq"):
+        raise ValueError(f"method must be 'mle' or 'lsq'; got {method!r}")
+    import warnings
+
+    from scipy.optimize import OptimizeWarning
+
+    # degenerate samples (sizes spread over hundreds of decades, or nearly equal) end in a
+    # non-finite estimate: refused below with one ValueError instead of warnings and inf/NaN
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", OptimizeWarning)
+        fit = _fit_weibull(d, w, method)
+    values = (fit.d_c, fit.nu, fit.d_c_stderr, fit.nu_stderr, fit.r_squared)
+    if not all(np.isfinite(values)):
+        raise ValueError("sizes must be spread so that the Weibull fit can resolve them; "
+                         f"got a non-finite fit (d_c, nu, their errors, R^2) = {values}")
+    return fit
+
+
+def _fit_weibull(d: np.ndarray, w: np.ndarray, method: str) -> WeibullFit:
+    """Body of :func:`fit_weibull` for validated sizes ``d`` and weights ``w`` (sum 1)."""
     ds, P = _hazen(d, w)
 
     if method == "mle":
         d_c, nu, cov = _weibull_mle(d, w)
         se_dc, se_nu = np.sqrt(np.diag(cov))
-    elif method == "lsq":
+    else:
+        from scipy import optimize, stats
+
         y = np.log(-np.log1p(-P))
         lin = stats.linregress(np.log(ds), y)
         nu0 = max(float(lin.slope), 1e-3)
@@ -252,11 +286,12 @@ def fit_weibull(
         def model(x: np.ndarray, dc: float, nu_: float) -> np.ndarray:
             return -np.expm1(-((x / abs(dc)) ** abs(nu_)))
 
-        popt, pcov = optimize.curve_fit(model, ds, P, p0=(dc0, nu0), maxfev=20000)
+        try:
+            popt, pcov = optimize.curve_fit(model, ds, P, p0=(dc0, nu0), maxfev=20000)
+        except RuntimeError as exc:   # no convergence within maxfev
+            raise ValueError(f"sizes: Weibull lsq fit does not converge ({exc})") from None
         d_c, nu = abs(float(popt[0])), abs(float(popt[1]))
         se_dc, se_nu = np.sqrt(np.diag(pcov))
-    else:
-        raise ValueError(f"method must be 'mle' or 'lsq'; got {method!r}")
 
     fitted = -np.expm1(-((ds / d_c) ** nu))
     ss_res = float(np.sum((P - fitted) ** 2))
@@ -303,23 +338,30 @@ def fit_fractal(
     n = d.size
     ds = np.sort(d)[::-1]
     N = np.arange(1, n + 1, dtype=float)  # N(>= ds[i])
+    from scipy import stats
+
     lin = stats.linregress(np.log(ds), np.log(N))
     r2 = float(lin.rvalue**2)
     if method == "linregress":
+        with np.errstate(over="ignore"):
+            C = float(np.exp(lin.intercept))
+        _finite("fit_fractal C", C, "1 / the spread of sizes (nearly equal sizes: D -> inf)")
         return FractalFit(
             D=float(-lin.slope),
             D_stderr=float(lin.stderr),
-            C=float(np.exp(lin.intercept)),
+            C=C,
             r_squared=r2,
             n=int(n),
             method=method,
         )
     if method == "mle":
         d_min = float(ds[-1])
-        D = n / float(np.sum(np.log(d / d_min)))
+        D = n / float(np.sum(np.log(d) - np.log(d_min)))   # log differences: no d/d_min overflow
+        with np.errstate(over="ignore", under="ignore"):
+            C = float(np.exp(np.log(n) + D * np.log(d_min)))
+        _finite("fit_fractal C = n d_min**D", C, "the spread of sizes (D ln(min(sizes)))")
         return FractalFit(
-            D=D, D_stderr=float(D / np.sqrt(n)), C=float(n * d_min**D), r_squared=r2, n=int(n),
-            method=method,
+            D=D, D_stderr=float(D / np.sqrt(n)), C=C, r_squared=r2, n=int(n), method=method,
         )
     raise ValueError(f"method must be 'linregress' or 'mle'; got {method!r}")
 
@@ -352,5 +394,7 @@ def fragmentation_degree(
     _check("largest_fragment_mass", m, np.isfinite(m) & (m > 0), "finite and > 0 (kg)")
     Mb, mb = np.broadcast_arrays(M, m)
     _check("largest_fragment_mass", mb, mb <= Mb, "<= total_mass")
-    out = M / m
+    with np.errstate(over="ignore"):
+        out = M / m
+    _finite("fragmentation_degree F_D", out, "total_mass / largest_fragment_mass")
     return float(out) if np.ndim(out) == 0 else out

@@ -1,5 +1,5 @@
 """Small material closed forms: P-wave speed of a packing, Hoek-Brown rock-mass strength, and
-the linear spring-dashpot contact law (MODEL.md §7).
+the linear spring-dashpot contact law (docs/model.md#damping-from-restitution).
 
 Linear spring-dashpot contact of stiffness ``k`` between bodies of effective mass ``m*``:
 ``omega_0 = sqrt(k/m*)``, damping ratio ``zeta = c / (2 sqrt(m* k))``.  A coefficient of
@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike
 
 from boost._validate import check_where as _check
 from boost._validate import finite_array as _arr
+from boost._validate import finite_result as _finite
 from boost._validate import plain as _out
 
 __all__ = [
@@ -67,7 +68,9 @@ def p_wave_speed(
     rho_s = _arr("grain_density", grain_density)
     _check("grain_density", rho_s, rho_s > 0, "> 0 (kg/m^3)")
     rho_b = (1.0 - n) * rho_s
-    return _out(np.sqrt(E / rho_b * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu))))
+    with np.errstate(over="ignore", divide="ignore", under="ignore"):
+        v = np.sqrt(E / rho_b) * np.sqrt((1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu)))
+    return _out(_finite("p_wave_speed v_p", v, "young_modulus / ((1 - porosity) grain_density)"))
 
 
 def rock_mass_ucs(intact_ucs: ArrayLike, hoek_brown_s: ArrayLike) -> float | np.ndarray:
@@ -196,7 +199,9 @@ def dashpot_coefficient(
     430.908
     """
     k, m = _spring(stiffness, effective_mass)
-    return _out(2.0 * _zeta(_restitution(restitution)) * np.sqrt(m * k))
+    with np.errstate(over="ignore"):
+        c = 2.0 * _zeta(_restitution(restitution)) * (np.sqrt(m) * np.sqrt(k))
+    return _out(_finite("dashpot_coefficient c", c, "stiffness * effective_mass"))
 
 
 def contact_time(
@@ -228,4 +233,6 @@ def contact_time(
     """
     k, m = _spring(stiffness, effective_mass)
     z = _zeta(_restitution(restitution))
-    return _out(np.pi / (np.sqrt(k / m) * np.sqrt((1.0 - z) * (1.0 + z))))
+    with np.errstate(over="ignore", divide="ignore", under="ignore"):
+        t_c = np.pi * (np.sqrt(m) / np.sqrt(k)) / np.sqrt((1.0 - z) * (1.0 + z))
+    return _out(_finite("contact_time t_c", t_c, "effective_mass / stiffness"))

@@ -2,9 +2,9 @@
 
 A fragment population is described by its **mass density** ``f(m) = K m**(-alpha)`` on
 ``[c, C] = [m_min, m_max]``: ``f(m) dm`` is the *mass* carried by fragments whose individual
-mass lies in ``[m, m + dm]`` (MODEL.md §4).  The *number* density of fragments is therefore
-``f(m) / m = K m**(-alpha - 1)``.  Fragments of mass ``m`` are ejected at speed
-``v(m) = A m**(-gamma)``.
+mass lies in ``[m, m + dm]`` (docs/model.md#power-law-populations).  The *number* density of
+fragments is therefore ``f(m) / m = K m**(-alpha - 1)``.  Fragments of mass ``m`` are ejected at
+speed ``v(m) = A m**(-gamma)``.
 
 Every integral here reduces to the kernel
 
@@ -13,12 +13,20 @@ Every integral here reduces to the kernel
 which is evaluated by one formula, with no branch, that is accurate to a few ulps for every
 real ``s`` (see :func:`truncated_power_integral`).  With ``L = ln(C/c)``:
 
-``J = exp(max(s ln c, s ln C)) * L * exprel(-|s| L)``,  ``exprel(x) = (e**x - 1)/x``.
+``J = exp(max(s ln c, s ln C) + ln L + ln exprel(-|s| L))``,  ``exprel(x) = (e**x - 1)/x``.
 
 It is the same function as ``c**s L exprel(s L)`` (for ``s <= 0``) and ``C**s L exprel(-s L)``
 (for ``s >= 0``); both halves equal ``L`` at ``s = 0``, the argument of ``exprel`` is never
 positive (so it never overflows) and ``exprel`` is accurate at tiny arguments, so the result is
-continuous through ``s = 0`` to rounding.  Mass ratios ``C/c`` up to ``1e300`` are supported.
+continuous through ``s = 0`` to rounding.  The sum is exponentiated once, so ``J`` overflows only
+where its value does; such results (``|J| > 1.8e308``, e.g. ``s = 200`` with ``C = 1e12`` kg) are
+refused with a :class:`ValueError` rather than returned as ``inf``.  Mass ratios ``C/c`` up to
+``1e300`` are supported.
+
+The CDF (:func:`fragment_mass_cdf`) is a *ratio* of two such integrals and is evaluated as one,
+``expm1(p t) / expm1(p L)`` with ``t = ln(m/c)`` (``p <= 0``), or
+``exp(-p ln(C/m)) expm1(-p t) / expm1(-p L)`` (``p > 0``), so that no power of ``c``, ``C`` or
+``m`` is ever formed: finite and in ``[0, 1]`` for every finite exponent and mass range.
 
 All functions broadcast over numpy arrays and return a Python ``float`` for scalar inputs.
 """
@@ -29,7 +37,6 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.special import exprel
 
 from boost._validate import check_where as _check
 from boost._validate import finite_array as _as_float
@@ -65,11 +72,35 @@ def _check_bounds(m_min: ArrayLike, m_max: ArrayLike) -> tuple[np.ndarray, np.nd
     return c, C
 
 
+def _exprel(x: np.ndarray) -> np.ndarray:
+    """``(e**x - 1)/x`` (1 at ``x = 0``) for ``x <= 0``, to a few ulps (``expm1`` is exact-ish)."""
+    x = np.asarray(x, dtype=float)
+    return np.divide(np.expm1(x), x, out=np.ones(x.shape), where=x != 0)
+
+
 def _kernel(s: np.ndarray, c: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """(C**s - c**s)/s for validated inputs (0 < c < C, C/c < 1e300); see module docstring."""
+    """(C**s - c**s)/s for validated inputs (0 < c < C, C/c < 1e300); see module docstring.
+
+    Overflows to ``inf`` only where the value itself exceeds the float range (callers refuse it
+    with :func:`_finite`); never NaN, never a warning.
+    """
     L = np.log1p((C - c) / c)  # ln(C/c), accurate also when C/c is close to 1
-    log_dominant = np.maximum(s * np.log(c), s * np.log(C))  # ln max(c**s, C**s)
-    return np.exp(log_dominant) * L * exprel(-np.abs(s) * L)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        log_dominant = np.maximum(s * np.log(c), s * np.log(C))  # ln max(c**s, C**s)
+        log_j = log_dominant + np.log(L) + np.log(_exprel(-np.abs(s) * L))
+        return np.exp(log_j)
+
+
+def _finite(what: str, value: np.ndarray, hint: str) -> np.ndarray:
+    """``value`` unchanged if finite everywhere, else one-line ValueError naming the cause."""
+    value = np.asarray(value)
+    if not np.all(np.isfinite(value)):
+        raise ValueError(f"{what} exceeds the float64 range (1.8e308) for these inputs; {hint}")
+    return value
+
+
+_MOMENT_HINT = ("the moment grows like max(m_min, m_max)**s, s = 1 - alpha - n gamma: "
+                "reduce |s| or the mass range")
 
 
 def truncated_power_integral(s: ArrayLike, m_min: ArrayLike, m_max: ArrayLike) -> float | np.ndarray:
@@ -99,7 +130,8 @@ def truncated_power_integral(s: ArrayLike, m_min: ArrayLike, m_max: ArrayLike) -
     """
     s_arr = _as_float("s", s)
     c, C = _check_bounds(m_min, m_max)
-    return _out(_kernel(s_arr, c, C))
+    return _out(_finite("truncated_power_integral", _kernel(s_arr, c, C),
+                        "it grows like max(m_min, m_max)**s: reduce |s| or the mass range"))
 
 
 def powerlaw_moment(
@@ -153,8 +185,10 @@ def powerlaw_moment(
     _check("K", K_arr, K_arr > 0, "> 0")
     _check("A", A_arr, A_arr > 0, "> 0 (m/s kg**gamma)")
     c, C = _check_bounds(m_min, m_max)
-    s = 1.0 - a - n_arr * g
-    return _out(K_arr * A_arr**n_arr * _kernel(s, c, C))
+    with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+        s = 1.0 - a - n_arr * g
+        out = K_arr * A_arr**n_arr * _kernel(s, c, C)
+    return _out(_finite("powerlaw_moment I_n", out, _MOMENT_HINT))
 
 
 def fragment_count(
@@ -188,7 +222,10 @@ def fragment_count(
     _check("K", K_arr, K_arr > 0, "> 0")
     a = _as_float("alpha", alpha)
     c, C = _check_bounds(m_min, m_max)
-    return _out(K_arr * _kernel(-a, c, C))
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = K_arr * _kernel(-a, c, C)
+    return _out(_finite("fragment_count", out, "it grows like m_min**-alpha: reduce alpha, "
+                        "K or the mass range"))
 
 
 def mass_normalisation(
@@ -220,7 +257,12 @@ def mass_normalisation(
     _check("fragment_mass", Mf, Mf > 0, "> 0 (kg)")
     a = _as_float("alpha", alpha)
     c, C = _check_bounds(m_min, m_max)
-    return _out(Mf / _kernel(1.0 - a, c, C))
+    J = _finite("integral of m**-alpha over [m_min, m_max]", _kernel(1.0 - a, c, C),
+                "reduce |1 - alpha| or the mass range")
+    with np.errstate(over="ignore", divide="ignore"):
+        out = Mf / J
+    return _out(_finite("mass_normalisation K", out, "the population integral underflows: "
+                        "reduce |1 - alpha| or the mass range"))
 
 
 def speed_normalisation(
@@ -262,7 +304,12 @@ def speed_normalisation(
     a = _as_float("alpha", alpha)
     g = _as_float("gamma", gamma)
     c, C = _check_bounds(m_min, m_max)
-    return _out(np.sqrt(2.0 * E / (K_arr * _kernel(1.0 - a - 2.0 * g, c, C))))
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore", under="ignore"):
+        I2 = K_arr * _kernel(1.0 - a - 2.0 * g, c, C)
+        out = np.sqrt(2.0 * E / I2)
+    _finite("second moment K J(1 - alpha - 2 gamma)", I2, _MOMENT_HINT)
+    return _out(_finite("speed_normalisation A", out, "the second moment underflows: "
+                        "reduce |1 - alpha - 2 gamma|, raise K or narrow the mass range"))
 
 
 def population_boost_ratio(
@@ -280,7 +327,7 @@ def population_boost_ratio(
     """Boost ratio of a power-law population, ``F = (1+e) sin b (1 + sin b) I_1 / (2 pi M U_x)``.
 
     Each fragment class ``m`` is ejected isotropically at ``v(m)`` and treated with the sector
-    rule of MODEL.md §2; summing over the population replaces ``M_f v`` by ``I_1``.
+    rule of docs/model.md#sector-boost; summing over the population replaces ``M_f v`` by ``I_1``.
 
     Parameters
     ----------
@@ -318,7 +365,10 @@ def population_boost_ratio(
     _check("restitution", e, (e >= 0) & (e <= 1), "in [0, 1]")
     I1 = np.asarray(powerlaw_moment(1.0, K, alpha, A, gamma, m_min, m_max))
     sb = np.sin(np.deg2rad(b))
-    return _out((1.0 + e) * sb * (1.0 + sb) * I1 / (2.0 * np.pi * M * Ux))
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+        F = (1.0 + e) * sb * (1.0 + sb) * I1 / (2.0 * np.pi) / M / Ux
+    return _out(_finite("population_boost_ratio F", F,
+                        "the first moment I_1 / (mass horizontal_speed) is too large"))
 
 
 def _exponent(alpha: np.ndarray, weight: str) -> np.ndarray:
@@ -366,7 +416,32 @@ def fragment_mass_cdf(
     c, C = _check_bounds(m_min, m_max)
     p = _exponent(a, weight)
     mm = np.clip(_as_float("m", m), c, C)
-    return _out(_kernel(p, c, mm) / _kernel(p, c, C))
+    return _out(_cdf(p, c, mm, C))
+
+
+def _cdf(p: np.ndarray, c: np.ndarray, m: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """CDF of the density ~ m**(p-1) on [c, C] at c <= m <= C, as one ratio (module docstring).
+
+    ``t = ln(m/c)``, ``u = ln(C/m)`` and ``L = ln(C/c)`` via ``log1p`` (full relative accuracy
+    also for ``m`` next to ``c`` or ``C``); ``F = expm1(p t)/expm1(p L)`` for ``p < 0`` and
+    ``exp(-p u) expm1(-p t)/expm1(-p L)`` for ``p > 0``: every ``exp`` argument is ``<= 0``.
+    Below ``|p| = 1e-200`` the relative change from ``t/L`` (``p = 0``) is under ``1e-196``, so
+    ``t/L`` is used there (it avoids ``p t`` losing digits as a subnormal).
+    """
+    p, c, m, C = np.broadcast_arrays(p, c, m, C)
+    t = np.log1p((m - c) / c)
+    u = np.log1p((C - m) / m)
+    L = np.log1p((C - c) / c)
+    small = np.abs(p) < 1e-200
+    q = np.where(small, -1.0, -np.abs(p))          # q < 0 everywhere
+    lo = p <= 0.0
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        num = np.expm1(q * t)                       # expm1(-|p| t), in [-1, 0]
+        den = np.expm1(q * L)                       # in [-1, 0)
+        upper = np.exp(q * u)                       # exp(-p u) for p > 0, in (0, 1]
+        ratio = num / den
+        out = np.where(lo, ratio, upper * ratio)
+    return np.clip(np.where(small, t / L, out), 0.0, 1.0)
 
 
 def _log1p_over(v: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -386,7 +461,8 @@ def sample_fragment_masses(
 ) -> np.ndarray:
     """Draw fragment masses from the truncated power law on ``[m_min, m_max]`` by inverse CDF.
 
-    ``alpha`` is the exponent of the **mass** density ``f(m) = K m**(-alpha)`` (MODEL.md §4).
+    ``alpha`` is the exponent of the **mass** density ``f(m) = K m**(-alpha)``
+    (docs/model.md#power-law-populations).
     With ``weight="number"`` (default) the draws are *fragments*: their density is the number
     density ``f/m ~ m**(-alpha-1)``, so a histogram of ``sum(m_i)`` per mass bin follows ``f``.
     With ``weight="mass"`` the draws follow ``f`` itself (``~ m**(-alpha)``): the mass of the

@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike
 
 from boost._validate import check_where as _check
 from boost._validate import finite_array as _arr
+from boost._validate import finite_result as _finite
 from boost._validate import plain as _out
 
 __all__ = ["sliding_runout", "runout_increase", "mobility_ratio", "fahrboschung_deg"]
@@ -51,7 +52,9 @@ def sliding_runout(
     _check("friction", mu, mu > 0, "> 0")
     g = _arr("gravity", gravity)
     _check("gravity", g, g > 0, "> 0 (m/s^2)")
-    return _out(U * U / (2.0 * mu * g))
+    with np.errstate(over="ignore", divide="ignore", under="ignore", invalid="ignore"):
+        R = U * U / (2.0 * mu * g)
+    return _out(_finite("sliding_runout R", R, "horizontal_speed**2 / (friction gravity)"))
 
 
 def runout_increase(relative_speed_gain: ArrayLike) -> float | np.ndarray:
@@ -74,7 +77,9 @@ def runout_increase(relative_speed_gain: ArrayLike) -> float | np.ndarray:
     """
     F = _arr("relative_speed_gain", relative_speed_gain)
     _check("relative_speed_gain", F, F >= -1, ">= -1 (speed cannot become negative)")
-    return _out(F * (F + 2.0))
+    with np.errstate(over="ignore"):
+        out = F * (F + 2.0)
+    return _out(_finite("runout_increase Delta R / R", out, "relative_speed_gain**2"))
 
 
 def mobility_ratio(height: ArrayLike, length: ArrayLike) -> float | np.ndarray:
@@ -101,7 +106,9 @@ def mobility_ratio(height: ArrayLike, length: ArrayLike) -> float | np.ndarray:
     _check("height", H, H >= 0, ">= 0 (m)")
     L = _arr("length", length)
     _check("length", L, L > 0, "> 0 (m)")
-    return _out(H / L)
+    with np.errstate(over="ignore", under="ignore"):
+        out = H / L
+    return _out(_finite("mobility_ratio H/L", out, "height / length"))
 
 
 def fahrboschung_deg(height: ArrayLike, length: ArrayLike) -> float | np.ndarray:

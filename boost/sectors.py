@@ -1,6 +1,6 @@
 """Momentum boost from fragments ejected at the kink (De Blasio & Crosta 2015, SI Text S4).
 
-Geometry (MODEL.md §1): the kink is at the origin, the slope rises to the upper left at angle
+Geometry (docs/model.md#geometry): the kink is at the origin, the slope rises to the upper left at angle
 ``beta`` (surface direction ``t = (-cos beta, sin beta)``, outward normal
 ``n = (sin beta, cos beta)``), the floor runs along ``+x``.  The mass arrives with speed ``U``
 along the slope, i.e. horizontal velocity ``U_x = U cos beta``.
@@ -39,10 +39,12 @@ Conventions
   positive, ``0`` where it is exactly zero (no fragments, ``v = 0``, or ``beta = 0``) -- the
   same rule in :func:`boost_ratio` and :func:`lab_frame_boost_ratio`; never NaN, no warnings.
 * Inputs broadcast against each other (NumPy rules); a scalar result is a NumPy ``float64``.
-* As the lab-frame sector closes (``r -> 1``) the integral ``I ~ (1 - r)**1.5`` is evaluated
-  without cancellation (see :func:`_integral_exact`), but the *problem* becomes
-  ill-conditioned in ``U_x``: a relative change ``d`` of ``U_x`` changes the result by about
-  ``1.5 d / (1 - r)``.
+* As the lab-frame sector closes (``r -> 1``) the integral ``I = cos(beta) (1 - r) + O((1 - r)**2)``
+  is evaluated without cancellation (see :func:`_integral_exact`), but the *problem* becomes
+  ill-conditioned in ``U_x``: a relative change ``d`` of ``U_x`` changes the result by
+  ``kappa d`` with ``kappa = 1 + r (2 h sin(beta) + cos(beta)) / I ~ 1 / (1 - r)`` (from
+  ``dI/dr = -(2 h sin(beta) + cos(beta))``, ``2 h`` the sector width).  The rounding of
+  ``U_x = U cos(beta)`` alone is such a ``d`` (a few ulps); ``return_error=True`` reports it.
 
 Finding (lab-frame model vs the sector formula)
 -----------------------------------------------
@@ -52,7 +54,7 @@ faster with ``beta`` because ``U_x = U cos(beta)`` both shrinks the denominator 
 interacting sector.  With ``v = U = 20 m/s``, ``M_f/M = 1``, ``eps = 0`` it gives 8.3 %, 19.0 %,
 45.2 %, 133 % at 50-80 deg, shape 1 : 2.28 : 5.43 : 16.0 -- close to the "analytical" row of
 Zhao et al. (2017, Table 2: 7.7, 17.9, 45.2, 129.6 %, shape 1 : 2.32 : 5.87 : 16.8) that the
-sector formula (shape 1 : 1.54 : 2.53 : 5.35) cannot reproduce (MODEL.md §2, open question).
+sector formula (shape 1 : 1.54 : 2.53 : 5.35) cannot reproduce (docs/model.md#zhao2017-table2-question).
 Nothing was fitted; this is an observation, not a calibration.
 """
 
@@ -65,7 +67,13 @@ from typing import Literal, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from boost._validate import check_choice, check_nonnegative, check_range, scalar_or_array
+from boost._validate import (
+    check_choice,
+    check_nonnegative,
+    check_range,
+    finite_result,
+    scalar_or_array,
+)
 
 __all__ = [
     "boost_ratio",
@@ -85,9 +93,12 @@ Float = np.float64 | NDArray[np.float64]
 class BoostEstimate(NamedTuple):
     """Value of a lab-frame boost ratio and an estimate of its absolute error.
 
-    ``error`` is ``0`` for ``method="exact"`` (closed form, exact up to rounding), the
-    integrator's absolute-error estimate for ``"quad"`` and the Monte-Carlo standard error
-    (one sigma) for ``"mc"``.  Both are dimensionless, with the shape of the broadcast inputs.
+    ``error`` is a bound on ``|value - B|`` (``B`` the model's value at the given float inputs):
+    the propagated rounding of the inputs, ``4 eps (kappa + 4) |B|`` (module docstring;
+    ``kappa ~ 1/(1 - r)`` as the sector closes), plus the method's own error -- none for
+    ``"exact"``; for ``"quad"`` quad's estimate plus the distance to the closed form; for
+    ``"mc"`` the standard error (one sigma, so a statistical, not a strict, bound).  Both are
+    dimensionless, with the shape of the broadcast inputs.
     """
 
     value: Float
@@ -98,19 +109,41 @@ class BoostEstimate(NamedTuple):
 # helpers
 # --------------------------------------------------------------------------------------------
 def _slope_trig(slope: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``(sin beta, cos beta)`` with ``cos beta = sin(90 deg - beta)`` (stable near 90 deg)."""
+    """``(sin beta, cos beta)`` with ``cos beta = sin(90 deg - beta)`` (stable near 90 deg).
+
+    Exact where the value is rational: by Niven's theorem the only angles in ``[0, 90]`` deg
+    (every float is a rational number of degrees) with a rational sine or cosine are 0, 30, 60
+    and 90 deg.  ``sin(deg2rad(30))`` rounds to ``0.49999999999999994``; it is set to ``0.5``
+    here, so that e.g. ``v = U cos(60 deg)`` -- the only way ``v = U_x`` can hold exactly --
+    gives a boost of exactly 0 instead of a rounding residue ``~1e-17``.
+    """
     s = np.sin(np.deg2rad(slope))
     c = np.sin(np.deg2rad(90.0 - slope))
+    s = np.where(slope == 30.0, 0.5, s)
+    c = np.where(slope == 60.0, 0.5, c)
     return s, c
 
 
-def _ratio(gain: NDArray[np.float64], denom: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``gain / denom`` with the ``U_x = 0`` rule: inf where gain > 0, 0 where gain == 0."""
-    with np.errstate(divide="ignore", invalid="ignore"):
+def _one_minus_sin(slope: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``1 - sin(beta) = 2 sin^2((90 deg - beta)/2)`` without cancellation; exact at 30 deg."""
+    out = 2.0 * np.sin(np.deg2rad(0.5 * (90.0 - slope))) ** 2
+    return np.where(slope == 30.0, 0.5, out)
+
+
+def _ratio(gain: NDArray[np.float64], denom: NDArray[np.float64],
+           what: str = "boost ratio") -> NDArray[np.float64]:
+    """``gain / denom`` with the ``U_x = 0`` rule: inf where gain > 0, 0 where gain == 0.
+
+    Where ``denom > 0`` the ratio must be finite: an overflow (e.g. ``v = 1e300`` m/s with
+    ``U_x = 1e-10`` m/s) is refused with a ValueError rather than returned as ``inf``.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         out = np.divide(gain, denom)
     zero = gain == 0.0
     if zero.any():
         out = np.where(zero, 0.0, out)
+    finite_result(what, np.where(denom > 0.0, out, 0.0),
+                  "ejection_speed / (impact_speed cos(slope_deg))")
     return out
 
 
@@ -144,7 +177,7 @@ def boost_ratio(
     mass_fraction: ArrayLike = 1.0,
     restitution: ArrayLike = 0.0,
 ) -> Float:
-    r"""Boost ratio ``F = dP_x / P_x`` of the sector formula (SI Eq. 7, MODEL.md §2).
+    r"""Boost ratio ``F = dP_x / P_x`` of the sector formula (SI Eq. 7, docs/model.md#sector-boost).
 
     .. math::
 
@@ -202,7 +235,8 @@ def boost_ratio(
         # one fused pass; the kernel flags invalid input with NaN (F itself is never NaN)
         out = kernel(*args)
         if np.isnan(out).any():
-            _validate_common(args[0], args[1], args[2], args[4], args[3])   # raises
+            # invalid input or an overflowing ratio: the NumPy path raises the ValueError
+            return scalar_or_array(_boost_ratio_numpy(*args))
         return out
     return scalar_or_array(_boost_ratio_numpy(*args))
 
@@ -221,8 +255,9 @@ def _boost_ratio_numpy(slope_deg, ejection_speed, impact_speed, mass_fraction, r
     s, c = _slope_trig(slope)
     # gain per unit total mass: (M_f/M) v (1+eps) s (1+s) / (2 pi); few temporaries
     k = (1.0 + eps) * mf * (1.0 / TWO_PI)
-    num = (k * v) * (s * (s + 1.0))
-    return _ratio(num, u * c)
+    with np.errstate(over="ignore", invalid="ignore"):
+        num = (k * v) * (s * (s + 1.0))
+    return _ratio(num, u * c, "boost_ratio F")
 
 
 #: Inputs with at least this many (broadcast) elements go through the fused Numba kernel
@@ -237,7 +272,8 @@ def _boost_ratio_kernel():
 
     Same formula and ``U_x = 0`` rule as :func:`_boost_ratio_numpy`; ``sin``/``cos`` of one
     reduced argument (``beta`` or ``90 deg - beta``, whichever is <= 45 deg) so that
-    ``cos(beta)`` stays accurate near 90 deg.  Invalid input (NaN, out of range) gives NaN.
+    ``cos(beta)`` stays accurate near 90 deg, exact values at 30 and 60 deg as in
+    :func:`_slope_trig`.  Invalid input (NaN, out of range) and an overflowing ratio give NaN.
     """
     try:
         import numba
@@ -256,19 +292,20 @@ def _boost_ratio_kernel():
             return math.nan
         if slope <= 45.0:
             x = slope * deg
-            s = math.sin(x)
+            s = 0.5 if slope == 30.0 else math.sin(x)     # exact at 30 deg (_slope_trig)
             c = math.cos(x)
         else:
             y = (90.0 - slope) * deg
             s = math.cos(y)
-            c = math.sin(y)
+            c = 0.5 if slope == 60.0 else math.sin(y)     # exact at 60 deg
         gain = (1.0 + eps) * mf * inv2pi * v * s * (1.0 + s)
         if gain == 0.0:
             return 0.0
         den = u * c
         if den == 0.0:
             return inf
-        return gain / den
+        res = gain / den
+        return math.nan if res == inf else res   # overflow: the NumPy path raises
 
     return kernel
 
@@ -318,8 +355,10 @@ def momentum_gain(
     v = check_nonnegative("ejection_speed", ejection_speed, units="m/s")
     m = check_nonnegative("fragment_mass", fragment_mass, units="kg")
     eps = check_range("restitution", restitution, 0.0, 1.0)
-    s = np.sin(np.deg2rad(slope))
-    out = m * v * (1.0 + eps) * s * (1.0 + s) / TWO_PI
+    s, _ = _slope_trig(slope)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = m * v * (1.0 + eps) * s * (1.0 + s) / TWO_PI
+    finite_result("momentum_gain dP_x", out, "fragment_mass * ejection_speed")
     return scalar_or_array(np.asarray(out, dtype=np.float64))
 
 
@@ -356,7 +395,7 @@ def _lab_inputs(slope, v, u):
     v_safe = np.where(active, v, 1.0)
     r = np.where(active, ux / v_safe, 0.5)
     one_m_r = np.where(active, (v_safe - ux) / v_safe, 0.5)
-    one_m_s = 2.0 * np.sin(np.deg2rad(0.5 * (90.0 - slope))) ** 2   # 1 - sin(beta)
+    one_m_s = _one_minus_sin(slope)
     return slope, s, c, ux, active, r, one_m_r, one_m_s
 
 
@@ -386,7 +425,8 @@ def lab_frame_sector_boundaries(
     -------
     gamma_b, gamma_c : numpy.float64 or numpy.ndarray
         Radians, ``pi/2 <= gamma_B < gamma_C <= 3 pi / 2``.  Where ``v <= U_x`` no fragment
-        interacts and both are NaN (an empty sector).
+        interacts: the sector is empty and both are ``pi``, the limit of either boundary as
+        ``r -> 1`` (never NaN).
 
     Examples
     --------
@@ -403,8 +443,8 @@ def lab_frame_sector_boundaries(
     u = check_nonnegative("impact_speed", impact_speed, units="m/s")
     slope, s, c, _, active, r, one_m_r, one_m_s = _lab_inputs(slope, v, u)
     gb, gc, _, _ = _boundaries(r, s, c, one_m_r, one_m_s, slope)
-    gb = np.where(active, gb, np.nan)
-    gc = np.where(active, gc, np.nan)
+    gb = np.where(active, gb, math.pi)
+    gc = np.where(active, gc, math.pi)
     return scalar_or_array(gb), scalar_or_array(gc)
 
 
@@ -500,7 +540,7 @@ def lab_frame_boost_ratio(
     quad_points: bool = True,
     return_error: bool = False,
 ) -> Float | BoostEstimate:
-    r"""Boost ratio of the lab-frame ejection model (**ours**, MODEL.md §2).
+    r"""Boost ratio of the lab-frame ejection model (**ours**, docs/model.md#lab-frame-model).
 
     Reduced-order generalisation of the sector formula: after impact the unbroken mass moves
     horizontally at ``U_x = U cos(beta)`` and fragments are ejected isotropically *in that
@@ -556,9 +596,12 @@ def lab_frame_boost_ratio(
         at ``gamma_C`` adaptively, and its accuracy then depends on ``rtol`` -- useful for
         accuracy-versus-cost studies, not for production.
     return_error : bool, optional
-        If True, return a :class:`BoostEstimate` ``(value, error)``: ``error`` is 0 for
-        ``"exact"``, quad's absolute-error estimate for ``"quad"``, the standard error
-        for ``"mc"`` (all scaled to the ratio, dimensionless).
+        If True, return a :class:`BoostEstimate` ``(value, error)``, ``error`` an honest bound
+        on the absolute error (dimensionless): the propagated rounding of ``U_x = U cos(beta)``
+        (grows like ``1/(1 - r)`` as the sector closes) plus, for ``"quad"``, quad's estimate
+        and the distance to the closed form (quad's estimate alone is orders of magnitude too
+        small near ``r -> 1``), for ``"mc"`` the standard error.  ``0`` where ``B = 0``
+        exactly (``v <= U_x``) or at ``U_x = 0``.
 
     Returns
     -------
@@ -604,8 +647,9 @@ def lab_frame_boost_ratio(
     shape = np.broadcast_shapes(slope.shape, v.shape, u.shape, eps.shape, mf.shape)
     slope, s, c, ux, active, r, one_m_r, one_m_s = _lab_inputs(slope, v, u)
 
+    exact_integral = _integral_exact(r, s, c, one_m_r, one_m_s, slope)
     if method == "exact":
-        integral = _integral_exact(r, s, c, one_m_r, one_m_s, slope)
+        integral = exact_integral
         ierr = np.zeros(r.shape)
     else:
         # only points with v > U_x need integrating (the others are exactly zero)
@@ -615,6 +659,9 @@ def lab_frame_boost_ratio(
         args = (r[sel], s[sel], c[sel], one_m_r[sel], one_m_s[sel], slope[sel])
         if method == "quad":
             integral[sel], ierr[sel] = _integral_quad(*args, rtol_f, bool(quad_points))
+            # quad's own estimate misses what its integrand's rounding and a missed sector do:
+            # the distance to the closed form is part of its error (see ``return_error``)
+            ierr[sel] += np.abs(integral[sel] - exact_integral[sel])
         else:
             integral[sel], ierr[sel] = _integral_mc(args[0], args[1], args[5], n_samples,
                                                     np.random.default_rng(rng))
@@ -625,10 +672,30 @@ def lab_frame_boost_ratio(
     # B = mf (1 + eps) s I / (2 pi r); the factor v / U_x = 1 / r
     k = mf * (1.0 + eps) * s / TWO_PI
     gain = np.where(active, k * integral, 0.0)                # (<w_x'> - U_x) / v
-    value = np.broadcast_to(_ratio(gain, np.where(active, r, 1.0)), shape)
+    value = _ratio(gain, np.where(active, r, 1.0), "lab_frame_boost_ratio B")
+    # U_x > 0 but r = U_x / v underflowed to 0: the ratio overflows (not the U_x = 0 rule)
+    finite_result("lab_frame_boost_ratio B", np.where(active & (ux > 0.0), value, 0.0),
+                  "ejection_speed / (impact_speed cos(slope_deg))")
+    value = np.broadcast_to(value, shape)
     if not return_error:
         return scalar_or_array(np.array(value))
+    fin = active & ~ux0
     with np.errstate(divide="ignore", invalid="ignore"):
-        error = np.where(active & ~ux0, k * ierr / np.where(active, r, 1.0), 0.0)
-    error = np.broadcast_to(error, shape)
+        r_safe = np.where(fin, r, 1.0)
+        method_err = np.where(fin, k * ierr / r_safe, 0.0)
+        b_exact = np.where(fin, k * exact_integral / r_safe, 0.0)
+        _, _, _, h = _boundaries(r, s, c, one_m_r, one_m_s, slope)
+        i_safe = np.where(fin & (exact_integral > 0.0), exact_integral, 1.0)
+        kappa = np.where(fin, 1.0 + r * (2.0 * h * s + c) / i_safe, 0.0)
+        rounding = _ROUNDING_ULPS * np.finfo(float).eps * (kappa + 4.0) * b_exact
+        error = np.where(fin, method_err + rounding, 0.0)
+    error = np.broadcast_to(finite_result("lab_frame_boost_ratio error", error,
+                                          "ejection_speed / (impact_speed cos(slope_deg))"),
+                            shape)
     return BoostEstimate(scalar_or_array(np.array(value)), scalar_or_array(np.array(error)))
+
+
+#: Safety factor of the propagated-rounding term of ``return_error``: over a 50-digit reference
+#: grid (beta in [1e-8, 90 - 1e-10] deg, 1 - r down to 1e-15) the error of the exact method
+#: never exceeded 0.8 eps kappa |B|; 4 leaves a margin of 5.
+_ROUNDING_ULPS = 4.0

@@ -11,93 +11,114 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
-import tomllib
+import shlex
+from collections.abc import Callable
 from pathlib import Path
 
+from dem.cli_args import add_set_option, add_version, parse_set
+from dem.cli_errors import UsageError, guarded
 from dem.effects.base import SceneError
-
-
-def _parse_set(items: list[str]) -> dict[str, object]:
-    out: dict[str, object] = {}
-    for item in items:
-        if "=" not in item:
-            raise SceneError(f"--set {item!r}: expected KEY=VALUE (VALUE in TOML syntax)")
-        key, val = item.split("=", 1)
-        try:
-            out[key.strip()] = tomllib.loads(f"v = {val}")["v"]
-        except tomllib.TOMLDecodeError:
-            out[key.strip()] = val
-    return out
+from dem.lammps.cli import add_cli as _add_lammps
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (subcommands run, info, resume, scenes)."""
     p = argparse.ArgumentParser(prog="python -m dem", description="rockboost 2D disk DEM")
+    add_version(p)
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a scene")
     r.add_argument("scene", help="TOML file or shipped scene name")
     r.add_argument("--out", required=True, help="output folder")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override (a scene shortcut such as slope_deg=70, or a key path "
-                        "such as effects__friction__mu=0.3)")
-    r.add_argument("--format", default="npz", help="comma list of npz,h5,vtk (default npz)")
+    add_set_option(r)
+    r.add_argument("--format", default="npz", help="comma list of npz,h5,vtk,nc (default npz)")
     r.add_argument("--checkpoint-every", type=int, default=100,
                    help="checkpoint every N output samples (default 100)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     i = sub.add_parser("info", help="effects, dt, particle count, cost estimate")
     i.add_argument("scene")
-    i.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    add_set_option(i)
     s = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     s.add_argument("dir")
     s.add_argument("--quiet", action="store_true")
     sub.add_parser("scenes", help="list the shipped scenes")
-    from dem.lammps.cli import add_cli as _add_lammps
-
     _add_lammps(sub)
     return p
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit status (2 on bad input, 1 on a stopped run)."""
-    import dem
+PROG = "python -m dem"
 
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit status: 0 done, 2 bad input (an option, a scene value),
+    1 an error of the run (stopped on a guard, a damaged or unwritable file), 130
+    interrupted (Ctrl-C: ``run`` and ``resume`` write a checkpoint first and print the
+    command that resumes).  Every error is one line on stderr (:mod:`dem.cli_errors`)."""
     args = build_parser().parse_args(argv)
-    try:
-        if args.cmd == "scenes":
-            print("\n".join(dem.scene_names()))
-            return 0
-        if args.cmd == "info":
-            print(dem.load_scene(args.scene, **_parse_set(args.set)).info())
-            return 0
-        if args.cmd == "run":
-            scene = dem.load_scene(args.scene, **_parse_set(args.set))
-            formats = tuple(f.strip() for f in args.format.split(",") if f.strip())
-            res = dem.run(scene, out=args.out, progress=not args.quiet, formats=formats,
-                          checkpoint_every=args.checkpoint_every)
-            _summary(res)
-            return 0
-        if args.cmd == "resume":
-            d = Path(args.dir)
-            if not (d / "run.json").is_file():
-                raise SceneError(f"{d}: no run.json (not a rockboost output folder)")
-            info = json.loads((d / "run.json").read_text())
-            scene = dem.Scene.from_dict(info["scene"], base_dir=info.get("base_dir"))
-            res = dem.run(scene, out=d, progress=not args.quiet, resume=True,
-                          formats=tuple(info.get("formats", ["npz"])),
-                          checkpoint_every=info.get("checkpoint_every"))
-            _summary(res)
-            return 0
-        return args.func(args)
-    except SceneError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except dem.SimulationError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 1
-    except (FileNotFoundError, ValueError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
+    return guarded(PROG, lambda: _main(args), _interrupt_text(args))
+
+
+def _interrupt_text(args: argparse.Namespace) -> Callable[[KeyboardInterrupt], str]:
+    def text(err: KeyboardInterrupt) -> str:
+        folder = getattr(args, "out", None) or getattr(args, "dir", None)
+        if getattr(err, "checkpoint", None) is not None and folder is not None:
+            return (f"interrupted; checkpoint written to {err.checkpoint}; resume with: "  # type: ignore[attr-defined]
+                    f"{PROG} resume {shlex.quote(str(folder))}")
+        return "interrupted (no checkpoint written)"
+    return text
+
+
+def _formats(text: str) -> tuple[str, ...]:
+    from dem import io
+
+    formats = tuple(f.strip() for f in text.split(",") if f.strip())
+    if not formats:
+        raise UsageError(f"--format {text!r}: give a comma list of {', '.join(io.FORMATS)}")
+    return io.check_formats(formats)
+
+
+def _main(args: argparse.Namespace) -> int:
+    import dem
+    from dem import io
+
+    if args.cmd == "scenes":
+        print("\n".join(dem.scene_names()))
+        return 0
+    if args.cmd == "info":
+        print(dem.load_scene(args.scene, **parse_set(args.set)).info())
+        return 0
+    if args.cmd == "run":
+        # the options first: nothing is computed before they are known to be usable
+        formats = _formats(args.format)
+        if args.checkpoint_every < 1:
+            raise UsageError(f"--checkpoint-every {args.checkpoint_every}: valid range [1, inf)")
+        io.check_out_dir(args.out)
+        scene = dem.load_scene(args.scene, **parse_set(args.set))
+        res = dem.run(scene, out=args.out, progress=not args.quiet, formats=formats,
+                      checkpoint_every=args.checkpoint_every)
+        _summary(res)
+        return 0
+    if args.cmd == "resume":
+        d = Path(args.dir)
+        run_json = d / "run.json"
+        if not run_json.is_file():
+            raise io.OutputError(f"{run_json}: not found (not a rockboost run folder)")
+        try:
+            info = json.loads(run_json.read_text())
+            table, base_dir = info["scene"], info.get("base_dir")
+            formats = tuple(info.get("formats", ["npz"]))
+            every = info.get("checkpoint_every")
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+            raise io.OutputError(f"{run_json}: damaged ({type(err).__name__}: "
+                                 f"{' '.join(str(err).split())})") from None
+        try:
+            scene = dem.Scene.from_dict(table, base_dir=base_dir)
+        except SceneError as err:
+            raise io.OutputError(f"{run_json}: its scene is invalid: {err}") from None
+        res = dem.run(scene, out=d, progress=not args.quiet, resume=True,
+                      formats=formats, checkpoint_every=every)
+        _summary(res)
+        return 0
+    return args.func(args)
 
 
 def _summary(res: object) -> None:

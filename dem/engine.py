@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from dem.effects import REGISTRY, outputs, series_units
+from dem.effects.base import View
 from dem.kernel import (
     CTL_FAILED,
     CTL_SIZE,
@@ -41,6 +43,7 @@ from dem.neighbours import build_pair_list, build_wall_list, no_pair_list
 from dem.observe import Result, new_series
 from dem.scene import Scene
 from dem.spin_barrier import BAR_SIZE
+from dem.stop_rules import check_stop, continuation_hash
 
 STATE_ARRAYS = (
     "x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "nl_start", "nl_j", "nl_xi",
@@ -59,6 +62,22 @@ _LEGACY_STATE = {
 
 class SimulationError(RuntimeError):
     """A run stopped on a guard (NaN/inf, excessive overlap); what was written is kept."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C (SIGINT) at the end of an output interval; ``checkpoint``
+    is the checkpoint written there (``None`` without an output folder)."""
+
+    def __init__(self, message: str, checkpoint: Path | None = None):
+        super().__init__(message)
+        self.checkpoint = checkpoint
+
+
+#: state arrays with one row per disk
+_PER_DISK = ("x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "ref_x", "ref_y", "wref_x",
+             "wref_y")
+#: state arrays that must be finite in a checkpoint
+_FINITE = ("x", "y", "vx", "vy", "w", "fx", "fy", "tq", "pf", "nl_xi", "wl_xi", "acc")
 
 
 def versions() -> dict[str, str]:
@@ -123,7 +142,7 @@ class Engine:
             :attr:`TEAM_AUTO_MAX_DISKS` disks and the process may use at least
             ``threads`` cores, else ``"regions"`` (with more disks a step is long
             enough that two region starts cost ~2 %, and the regions kernel was as fast
-            or faster: ``docs/scaling.md``). When the team threads do not meet (they
+            or faster: ``docs/performance.md``). When the team threads do not meet (they
             are not running concurrently) the engine warns and falls back to
             ``"regions"`` for the rest of the run.
         """
@@ -150,15 +169,20 @@ class Engine:
         self.mobile = p.mobile.copy()
         self.group = p.group.copy()
         self.seg = scene.segment_table().copy()
-        shake = scene.effects.get("base_shaking")
-        self.shake = shake.table() if shake is not None else np.zeros((0, 5))
+        # the kernel's effect-owned arguments (shake table, bond tables and state): from
+        # the declared effects, the empty placeholders of the others
+        arrays: dict[str, np.ndarray] = {}
+        for cls in REGISTRY.values():
+            if cls.name not in scene.effects:
+                arrays.update(cls.placeholder_arrays())
+        for eff in scene.effect_list():
+            arrays.update(eff.engine_arrays(scene))
         self.prm = np.zeros(max(len(self.layout.prm), 1))
         for eff in scene.effect_list():
             for key, val in eff.kernel_params(scene).items():
                 self.prm[self.layout.prm[f"P_{eff.name}_{key}"]] = val
         self.dt = scene.dt
         self.skin = scene.skin
-        self.g = scene.effects["gravity"].values["g"] if "gravity" in scene.effects else 0.0
         st: dict[str, np.ndarray] = {
             "x": p.x.copy(), "y": p.y.copy(), "vx": p.vx.copy(), "vy": p.vy.copy(),
             "w": p.omega.copy(), "fx": np.zeros(n), "fy": np.zeros(n), "tq": np.zeros(n),
@@ -179,25 +203,16 @@ class Engine:
                                                        self.seg)
         st["wl_xi"] = np.zeros((st["wl_seg"].shape[0], len(self.layout.wall_history)))
         # positions at the last pair-list build (and the drift estimate of the skin check,
-        # dem.kernel.REBUILD_SRC) and at the last wall-list build
+        # dem.kernel.snippets.REBUILD_SRC) and at the last wall-list build
         st["ref_x"], st["ref_y"] = st["x"].copy(), st["y"].copy()
         st["wref_x"], st["wref_y"] = st["x"].copy(), st["y"].copy()
         st["ref_c"] = np.zeros(2)
-        from dem.effects.bonds import BS, BST, KERNEL_BPRM, kernel_table
-
-        bonds = scene.bonds
-        if bonds is not None:
-            if bonds.n and int(bonds.j.max()) >= n:
-                raise ValueError(f"bonds: a bond joins disk j = {int(bonds.j.max())}; valid "
-                                 f"range [0, {n - 1}] for this scene's {n} disks")
-            self.bnd_i, self.bnd_j = bonds.i, bonds.j
-            self.bprm = kernel_table(bonds.prm)
-            st["bst"] = np.zeros((bonds.n, len(BST)))
-            st["bst"][:, BS["broken"]] = bonds.broken0
-        else:
-            self.bnd_i = self.bnd_j = np.zeros(0, dtype=np.int64)
-            self.bprm = np.zeros((0, len(KERNEL_BPRM)))
-            st["bst"] = np.zeros((0, len(BST)))
+        for key in [k for k in arrays if k in STATE_ARRAYS]:
+            st[key] = arrays.pop(key)
+        #: the effects' kernel arguments that are not state (see Effect.engine_arrays)
+        self.arrays = arrays
+        self.shake = arrays["shake"]
+        self.bnd_i, self.bnd_j, self.bprm = arrays["bnd_i"], arrays["bnd_j"], arrays["bprm"]
         self.n_bonds = int(self.bnd_i.shape[0])
         self.state = st
         # the spin barriers yield by POSIX sched_yield (dem.spin_barrier)
@@ -217,7 +232,7 @@ class Engine:
                          and _cores_available() >= threads)) else "regions")
         if self.sync == "team":
             # the values the threads write each step, one 64-byte row per disk; the state
-            # arrays of these names become views of its columns (dem.kernel.MOTION_COLUMNS)
+            # arrays of these names become views of its columns (dem.kernel.layout.MOTION_COLUMNS)
             mb = np.zeros((n, len(MOTION_COLUMNS)))
             for k, name in enumerate(MOTION_COLUMNS):
                 mb[:, k] = st[name]
@@ -312,87 +327,70 @@ class Engine:
         return done
 
     # ------------------------------------------------------------------ observables
-    def sample(self) -> None:
-        """Append one sample of every series."""
+    def view(self) -> View:
+        """The state now, as the outputs' value functions read it (:class:`View`).
+
+        Examples
+        --------
+        >>> import dem
+        >>> eng = Engine(dem.load_scene("free_fall"))
+        >>> v = eng.view()
+        >>> float(v.state["y"][0]), v.counters["first_floor_step"]
+        (10.0, -1)
+        """
         s = self.state
-        m, mob = self.m, self.mobile
-        vx, vy, w = s["vx"], s["vy"], s["w"]
-        acc, idx = s["acc"], self.layout.acc
-        rec: dict[str, float] = {
-            "t": self.t,
-            "px": float(np.sum(m[mob] * vx[mob])),
-            "py": float(np.sum(m[mob] * vy[mob])),
-        }
-        rot = 0.5 * float(np.sum(w[mob] ** 2 / self.inv_I[mob])) if mob.any() else 0.0
-        rec["kinetic"] = 0.5 * float(np.sum(m[mob] * (vx[mob] ** 2 + vy[mob] ** 2))) + rot
-        rec["kinetic_rot"] = rot
-        rec["potential"] = self.g * float(np.sum(m[mob] * s["y"][mob]))
-        rec["elastic"] = float(self.mod.elastic_energy(
+        st = s["status"]
+        return View(
+            t=self.t, state=s, layout=self.layout, m=self.m, r=self.r, inv_I=self.inv_I,
+            mobile=self.mobile, group=self.group, scene=self.scene, arrays=self.arrays,
+            elastic=self._elastic_energy,
+            counters={"neighbour_rebuilds": int(st[ST_REBUILDS]),
+                      "wall_rebuilds": int(st[ST_WALL_REBUILDS]),
+                      "first_floor_step": int(st[ST_FIRST_FLOOR_STEP])})
+
+    def _elastic_energy(self) -> float:
+        s = self.state
+        return float(self.mod.elastic_energy(
             s["x"], s["y"], self.r, self.m, s["nl_start"], s["nl_j"], s["nl_xi"], self.seg,
             s["wl_start"], s["wl_seg"], s["wl_xi"], self.prm, self.shake, self.t, self.bnd_i,
             self.bnd_j, self.bprm, s["bst"]))
-        damp = sum(acc[idx[k]] for k in ("e_damp", "e_damp_wall", "e_local") if k in idx)
-        fric = sum(acc[idx[k]] for k in ("e_fric", "e_fric_wall") if k in idx)
-        rec["dissipated_damping"] = float(damp)
-        rec["dissipated_friction"] = float(fric)
-        # the parts, as the kernel keeps them
-        for name, key in (("dissipated_dashpot_pairs", "e_damp"),
-                          ("dissipated_dashpot_terrain", "e_damp_wall"),
-                          ("dissipated_local_damping", "e_local"),
-                          ("dissipated_friction_pairs", "e_fric"),
-                          ("dissipated_friction_terrain", "e_fric_wall")):
-            if key in idx:
-                rec[name] = float(acc[idx[key]])
-        rec["dissipated"] = float(damp + fric)
-        if "e_frag" in idx:
-            broken = float(np.count_nonzero(s["bst"][:, 3]))
-            rec["damage"] = broken / self.n_bonds if self.n_bonds else 0.0
-            rec["fragmentation_energy"] = float(acc[idx["e_frag"]])
-        if "wall_fx" in idx:
-            rec["terrain_fx"] = float(acc[idx["wall_fx"]])
-            rec["terrain_fy"] = float(acc[idx["wall_fy"]])
-        if "w_ext" in idx:
-            rec["w_ext"] = float(acc[idx["w_ext"]])
-        if "sigma" in self.layout.pf:
-            rec["stress_proxy_max"] = float(np.max(s["pf"][:, self.layout.pf["sigma"]],
-                                                   initial=0.0))
+
+    def sample(self) -> None:
+        """Append one sample of every declared series (:func:`dem.effects.series_info`)."""
+        v = self.view()
+        rec: dict[str, float] = {}
+        groups = []
+        for out, eff in outputs(self.scene, "series"):
+            if out.per_group:
+                groups.append((out, eff))
+            else:
+                rec[out.name] = out.value(v, eff)
         for gname, gid in self.scene.groups.items():
-            sel = (self.group == gid) & mob
-            rec[f"px_{gname}"] = float(np.sum(m[sel] * vx[sel]))
-            rec[f"py_{gname}"] = float(np.sum(m[sel] * vy[sel]))
-        for k, v in rec.items():
+            sel = (self.group == gid) & self.mobile
+            for out, eff in groups:
+                rec[out.name.replace("<group>", gname)] = out.value(v, eff, sel)
+        for k, val in rec.items():
             self.series.setdefault(k, [])
-            self.series[k].append(v)  # type: ignore[union-attr]
+            self.series[k].append(val)  # type: ignore[union-attr]
 
     def snapshot(self) -> dict[str, np.ndarray]:
-        """Per-particle fields now (copies)."""
-        s = self.state
-        snap = {"t": np.array(self.t), "x": s["x"].copy(), "y": s["y"].copy(),
-                "vx": s["vx"].copy(), "vy": s["vy"].copy(), "omega": s["w"].copy(),
-                "radius": self.r.copy(), "group": self.group.copy()}
-        if "sigma" in self.layout.pf:
-            snap["stress_proxy"] = s["pf"][:, self.layout.pf["sigma"]].copy()
-            if self.scene.effects["stress_proxy"].values["arrival_threshold"] > 0:
-                snap["stress_arrival_time"] = s["pf"][:, self.layout.pf["t_arrival"]].copy()
-        snap["mass"] = self.m.copy()
-        if self.n_bonds:
-            snap["bond_broken"] = s["bst"][:, 3] != 0.0
+        """Per-particle fields now (copies; the declared snapshot outputs)."""
+        v = self.view()
+        snap: dict[str, np.ndarray] = {}
+        for out, eff in outputs(self.scene, "snapshot"):
+            val = out.value(v, eff)
+            if val is not None:
+                snap[out.name] = val
         return snap
 
     def events(self) -> dict[str, Any]:
-        s, idx = self.state, self.layout.acc
-        ev: dict[str, Any] = {"neighbour_rebuilds": int(s["status"][ST_REBUILDS]),
-                              "wall_rebuilds": int(s["status"][ST_WALL_REBUILDS])}
-        k = int(s["status"][ST_FIRST_FLOOR_STEP])
-        if k >= 0:
-            ev["first_floor_contact"] = {"step": k, "t": float(s["acc"][idx["first_floor_t"]]),
-                                         "px": float(s["acc"][idx["first_floor_px"]]),
-                                         "py": float(s["acc"][idx["first_floor_py"]])}
-        if "sigma_max" in idx:
-            ev["stress_proxy_peak"] = {"sigma": float(s["acc"][idx["sigma_max"]]),
-                                       "x": float(s["acc"][idx["sigma_max_x"]]),
-                                       "y": float(s["acc"][idx["sigma_max_y"]]),
-                                       "t": float(s["acc"][idx["sigma_max_t"]])}
+        """The declared events of the run so far (entries of the result's ``meta``)."""
+        v = self.view()
+        ev: dict[str, Any] = {}
+        for out, eff in outputs(self.scene, "event"):
+            val = out.value(v, eff)
+            if val is not None:
+                ev[out.name] = val
         return ev
 
     def check_status(self) -> None:
@@ -426,39 +424,109 @@ class Engine:
         arrays["step"] = np.array(self.step)
         arrays["scene_json"] = np.array(json.dumps(self.scene.to_dict(), default=str))
         arrays["scene_hash"] = np.array(self.scene.content_hash())
-        tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, **arrays)
-        tmp.replace(path)
+        arrays["continuation_hash"] = np.array(continuation_hash(self.scene))
+        from dem.io import atomic_path
+
+        with atomic_path(path) as tmp:  # a name of this process's own: writers never share it
+            np.savez(tmp, **arrays)
         return path
 
     def restore(self, path: str | Path) -> None:
-        """Load a checkpoint written by :meth:`checkpoint` for the same scene."""
-        with np.load(Path(path), allow_pickle=False) as z:
-            if str(z["scene_hash"]) != self.scene.content_hash():
-                raise ValueError(f"checkpoint {path} belongs to a different scene")
-            for k in STATE_ARRAYS:
-                if f"state/{k}" in z.files and k in MOTION_COLUMNS and self.sync == "team":
-                    # a column of the team kernel's motion block: filled, not replaced
-                    self.state[k][...] = z[f"state/{k}"]
-                elif f"state/{k}" in z.files:
-                    self.state[k] = z[f"state/{k}"].copy()
-                elif k in _LEGACY_STATE:
-                    # written before the wall list had its own reference positions: both
-                    # lists were then built together, so the wall reference is the pair one
-                    self.state[k] = _LEGACY_STATE[k](z)
-                else:
-                    raise ValueError(f"checkpoint {path} lacks state array {k!r}")
-            self.step = int(z["step"])
-            self.t = self.step * self.dt
-            self.series = new_series(self.scene.name, self.effect_names)
-            snaps: dict[str, dict[str, np.ndarray]] = {}
-            for key in z.files:
-                if key.startswith("series/"):
-                    self.series[key[7:]] = list(z[key])
-                elif key.startswith("snap"):
-                    head, name = key.split("/", 1)
-                    snaps.setdefault(head, {})[name] = z[key].copy()
-            self.snapshots = [snaps[k] for k in sorted(snaps)]
+        """Load a checkpoint written by :meth:`checkpoint` for the same scene.
+
+        The checkpoint is verified first: readable, of this scene (content hash), its
+        arrays sized for the scene's disks and bonds, finite, its step in
+        ``[0, scene.n_steps]`` and its samples as many as that step implies; otherwise
+        :class:`~dem.io.OutputError` names the file and what is wrong, and nothing of the
+        engine's state is changed.
+        """
+        import zipfile
+
+        from dem.io import OutputError
+
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as err:
+            raise OutputError(f"{path}: damaged checkpoint ({type(err).__name__}: {err}); "
+                              "delete it to start the run afresh") from None
+        problem = self._checkpoint_problem(data)
+        if problem:
+            raise OutputError(f"{path}: {problem}; delete it to start the run afresh")
+        self._restore_arrays(path, data)
+
+    def _checkpoint_problem(self, z: dict[str, np.ndarray]) -> str | None:
+        """What makes the checkpoint ``z`` unusable for this engine, or ``None``."""
+        for key in ("step", "scene_hash", "state/x", "series/t"):
+            if key not in z:
+                return f"not a complete checkpoint (no {key!r})"
+        if (str(z["scene_hash"]) != self.scene.content_hash()  # nor a run it may continue
+                and str(z.get("continuation_hash", "")) != continuation_hash(self.scene)):
+            return "it belongs to a different scene (content hash differs)"
+        n = self.r.shape[0]
+        for k in STATE_ARRAYS:
+            a = z.get(f"state/{k}")
+            if a is None:
+                continue
+            if k in _PER_DISK and (a.ndim < 1 or a.shape[0] != n):
+                return f"state array {k!r} has {a.shape[0] if a.ndim else 0} rows, the scene {n} disks"
+            if k in ("nl_start", "wl_start") and a.shape != (n + 1,):
+                return f"state array {k!r} has shape {a.shape}, expected ({n + 1},)"
+            if k in ("acc", "status", "bst", "pf") and a.shape[1:] != self.state[k].shape[1:]:
+                return f"state array {k!r} has shape {a.shape}, expected {self.state[k].shape}"
+            if k in ("acc", "status", "bst") and a.shape != self.state[k].shape:
+                return f"state array {k!r} has shape {a.shape}, expected {self.state[k].shape}"
+            if k in _FINITE and a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+                return f"state array {k!r} holds non-finite values"
+        nl_s, wl_s = z.get("state/nl_start"), z.get("state/wl_start")
+        for start, j, xi in ((nl_s, "nl_j", "nl_xi"), (wl_s, "wl_seg", "wl_xi")):
+            if start is None or f"state/{j}" not in z:
+                continue
+            m = z[f"state/{j}"].shape[0]
+            if int(start[-1]) > m or np.any(np.diff(start) < 0) or z[f"state/{xi}"].shape[0] != m:
+                return f"neighbour list {j!r} does not match its index"
+        step = z["step"]
+        if step.shape != () or step.dtype.kind not in "iu":
+            return f"step = {step!r} is not an integer"
+        step_i = int(step)
+        total = self.scene.n_steps
+        if not 0 <= step_i <= total:
+            return f"step = {step_i} is outside the run's [0, {total}] steps"
+        per = max(1, int(round(self.scene.run.output_interval / self.scene.dt)))
+        lens = {k: z[k].shape[0] if z[k].ndim else -1 for k in z if k.startswith("series/")}
+        want = 1 + -(-step_i // per)
+        if lens["series/t"] != want or any(v != want for v in lens.values()):
+            return (f"its series hold {lens['series/t']} samples, step {step_i} implies {want}")
+        return None
+
+    def _restore_arrays(self, path: Path, z: dict[str, np.ndarray]) -> None:
+        """Set the engine's state from the verified checkpoint arrays ``z``."""
+        for k in STATE_ARRAYS:
+            if f"state/{k}" in z and k in MOTION_COLUMNS and self.sync == "team":
+                # a column of the team kernel's motion block: filled, not replaced
+                self.state[k][...] = z[f"state/{k}"]
+            elif f"state/{k}" in z:
+                self.state[k] = z[f"state/{k}"].copy()
+            elif k in _LEGACY_STATE:
+                # written before the wall list had its own reference positions: both
+                # lists were then built together, so the wall reference is the pair one
+                self.state[k] = _LEGACY_STATE[k](z)
+            else:
+                from dem.io import OutputError
+
+                raise OutputError(f"{path}: checkpoint lacks state array {k!r}")
+        self.step = int(z["step"])
+        self.t = self.step * self.dt
+        self.series = new_series(self.scene.name, self.effect_names)
+        snaps: dict[str, dict[str, np.ndarray]] = {}
+        for key in z:
+            if key.startswith("series/"):
+                self.series[key[7:]] = list(z[key])
+            elif key.startswith("snap"):
+                head, name = key.split("/", 1)
+                snaps.setdefault(head, {})[name] = z[key].copy()
+        self.snapshots = [snaps[k] for k in sorted(snaps)]
 
 
 def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
@@ -480,7 +548,10 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     checkpoint_every : int, optional
         Write ``out/checkpoint.npz`` every this many output samples (needs ``out``).
     resume : bool
-        Continue from ``out/checkpoint.npz`` (bit-identical to an uninterrupted run).
+        Continue from ``out/checkpoint.npz`` (bit-identical to an uninterrupted run).  A
+        run ended by its scene's stop rule (``[run] stop``, :mod:`dem.stop_rules`; recorded
+        in ``meta["stop"]``) leaves a checkpoint too, which continues under a scene that
+        differs only in run length or stop rules.
     stop_after : int, optional
         Stop (as if interrupted) after this many output samples; for tests.
     threads : int
@@ -497,6 +568,38 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     >>> round(float(r.series["t"][-1]), 6)
     0.5
     """
+    from dem import io
+    from dem.formats.runlog import RunLog
+
+    # everything that can be checked is checked before the work starts
+    io.check_formats(tuple(formats))
+    outdir = Path(out) if out is not None else None
+    lock = None
+    if outdir is not None:
+        io.check_out_dir(outdir)
+        lock = io.RunLock(outdir).acquire()  # a second writer is refused here
+    elif resume:
+        raise ValueError("resume = True needs out (the folder holding checkpoint.npz)")
+    try:
+        if resume and not (outdir / "checkpoint.npz").is_file():  # type: ignore[operator]
+            raise io.OutputError(
+                f"{outdir / 'checkpoint.npz'}: no checkpoint to resume from "  # type: ignore[operator]
+                "(the run finished or never checkpointed)")
+        with RunLog(outdir, scene, resume=resume, formats=tuple(formats), threads=threads) as log:
+            return log.finished(_run_locked(scene, outdir, progress, checkpoint_every, resume,
+                                            formats, stop_after, threads, sync))
+    finally:
+        if lock is not None:
+            lock.release()
+
+
+def _run_locked(scene: Scene, outdir: Path | None, progress: bool,
+                checkpoint_every: int | None, resume: bool, formats: tuple[str, ...],
+                stop_after: int | None, threads: int, sync: str) -> Result:
+    """:func:`run` once its inputs are checked and its output folder locked."""
+    import signal
+    import threading
+
     from tqdm.auto import tqdm
 
     from dem import io
@@ -505,17 +608,13 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     eng = Engine(scene, threads=threads, sync=sync)
     eng.compile()  # compile (or load) now: timing["run_s"] is stepping only
     t_build = time.perf_counter() - t_wall0
-    outdir = Path(out) if out is not None else None
     if outdir is not None:
-        outdir.mkdir(parents=True, exist_ok=True)
         # what `python -m dem resume DIR` needs, written before the first step
-        (outdir / "run.json").write_text(json.dumps(
+        io.write_text_atomic(outdir / "run.json", json.dumps(
             {"scene": scene.to_dict(), "base_dir": scene.base_dir, "formats": list(formats),
              "checkpoint_every": checkpoint_every}, indent=2, default=str))
     if resume:
-        if outdir is None or not (outdir / "checkpoint.npz").is_file():
-            raise FileNotFoundError(f"no checkpoint.npz in {outdir} to resume from")
-        eng.restore(outdir / "checkpoint.npz")
+        eng.restore(outdir / "checkpoint.npz")  # type: ignore[operator]
     total = scene.n_steps
     per = max(1, int(round(scene.run.output_interval / scene.dt)))
     snap_every = (max(1, int(round(scene.run.snapshot_interval / (per * scene.dt))))
@@ -536,12 +635,42 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
     t_run0 = time.perf_counter()
     steps_run = 0
     error: SimulationError | None = None
+    # Ctrl-C (SIGINT) is noted and acted on at the end of the output interval in flight:
+    # the state is then whole, a checkpoint of it resumes bit-identically
+    interrupted: list[bool] = []
+    old_handler = None
+    if threading.current_thread() is threading.main_thread():
+        def _on_sigint(signum: int, frame: Any) -> None:
+            interrupted.append(True)
+            signal.signal(signal.SIGINT, signal.default_int_handler)  # a second one stops now
+
+        old_handler = signal.signal(signal.SIGINT, _on_sigint)
     try:
+        stopped: dict[str, Any] | None = None  # what ended the run by a stop rule
         while eng.step < total:
+            if interrupted:
+                ck = None
+                if outdir is not None:
+                    ck = eng.checkpoint(outdir / "checkpoint.npz")
+                raise RunInterrupted(
+                    f"run of scene {scene.name!r} interrupted at step {eng.step} of {total}",
+                    ck)
+            hit = check_stop(scene.run.stop, eng.series, eng.events) if scene.run.stop else None
+            if hit is not None:
+                stopped = {"rule": hit[0].rule, "t": eng.t, "step": eng.step, "reason": hit[1]}
+                break
             if stop_after is not None and n_out >= stop_after:
                 break
             todo = min(per, total - eng.step)
-            done = eng.advance(todo)
+            try:
+                done = eng.advance(todo)
+            except (ZeroDivisionError, OverflowError, FloatingPointError) as err:
+                error = SimulationError(
+                    f"run of scene {scene.name!r} stopped after step {eng.step} "
+                    f"(t = {eng.t:.6g} s): {type(err).__name__} in the step ({err}); likely "
+                    "cause: a disk flung out of any sensible range (check speeds, dt and "
+                    "stiffness with `python -m dem info`)")
+                break
             steps_run += done
             bar.update(done)
             eng.sample()
@@ -558,6 +687,8 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
                 eng.checkpoint(outdir / "checkpoint.npz")
     finally:
         bar.close()
+        if old_handler is not None:
+            signal.signal(signal.SIGINT, old_handler)
     wall = time.perf_counter() - t_run0
     series = new_series(scene.name, eng.effect_names)
     for k, v in eng.series.items():
@@ -571,9 +702,16 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
         "timing": {"build_s": t_build, "run_s": wall, "steps_run": steps_run,
                    "particle_steps_per_s": (steps_run * scene.n_particles / wall
                                             if wall > 0 else float("nan"))},
-        "complete": eng.step >= total and error is None,
+        "complete": (total >= 1 and (eng.step == total or stopped is not None)
+                     and error is None),
     }
     meta.update(eng.events())
+    from dem.formats.provenance import provenance
+
+    meta.update(provenance())  # package version and, from a checkout, the git commit
+    if stopped is not None:
+        meta["stop"] = stopped
+    meta["series_units"] = {k: series_units(k) for k in series}
     if error is not None:
         meta["error"] = str(error)
     meta["n_bonds"] = eng.n_bonds
@@ -581,7 +719,7 @@ def run(scene: Scene, out: str | Path | None = None, progress: bool = True, *,
                     bonds={"i": eng.bnd_i.copy(), "j": eng.bnd_j.copy()} if eng.n_bonds else {})
     if outdir is not None:
         io.write_outputs(result, outdir, formats)
-        if error is not None or not meta["complete"]:
+        if error is not None or not meta["complete"] or stopped is not None:
             eng.checkpoint(outdir / "checkpoint.npz")
     if error is not None:
         raise error

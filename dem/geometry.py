@@ -1,6 +1,6 @@
 """Geometry generators: terrain polylines and particle sets.
 
-Conventions (MODEL.md §1): SI units; the kink is at the origin; the slope rises to
+Conventions (docs/model.md#geometry): SI units; the kink is at the origin; the slope rises to
 the upper left at ``slope_deg`` above the horizontal, direction t = (−cos β, sin β),
 outward normal n = (sin β, cos β); the floor runs along +x.
 """

@@ -35,23 +35,36 @@ Band rule
 ---------
 A joint is a band of ``width`` w centred on its line (and, for a non-persistent joint,
 of ``length`` ℓ along it, centred on ``point``).  A bond is **cut** when the segment
-joining the two disk centres meets the (closed) band.  This includes every bond of a
-disk whose centre lies in the band — so the band's disks are debonded from all their
-neighbours and become loose particles, as the papers' "planes of debonded particles
-3 mm thick (≈ one particle diameter)" (Zhao 2018) and "1.5 mm wide, 45 mm long (full
-height)" joints (Lin 2022) — and the bonds straddling it.  With w = 0 it is a plain
-line crossing test.  A cut bond is *debonded* (``strength=None``) or gets the joint's
-tensile strength and cohesion (``strength``, ``cohesion``; cohesion defaults to the
-strength).  A bond cut by several joints is debonded if any of them debonds it, else
-it takes the smallest strength and cohesion.
+joining the two disk centres meets the (closed) band (``select="crossing"``, the
+default).  This includes every bond of a disk whose centre lies in the band — so the
+band's disks are debonded from all their neighbours and become loose particles, as the
+papers' "planes of debonded particles 3 mm thick (≈ one particle diameter)" (Zhao 2018)
+and "debonding the particles within the joint plane" (Lin 2022) — and the bonds
+straddling it.  With w = 0 it is a plain line crossing test.
+
+``select="contact"`` takes the bonds that lie *within* the band: those whose contact
+point (on the centre line, midway across the gap between the two surfaces) is in the
+band — the bonds a PFC range on contact positions picks, Lin et al.'s (2022) "bond
+cohesion within the joint planes" — and, so that the joint always separates the block
+whatever the packing's resolution, every bond whose segment crosses the band's centre
+line.  (When every radius plus half the bonding gap is below the band half-width — the
+paper's 0.1–0.5 mm disks in a 1.5 mm band — the second set lies inside the first.)  Only
+persistent joints take this rule.
+
+A cut bond is *debonded* (``strength=None``), or gets the joint's tensile strength and
+cohesion (``strength``, ``cohesion``; cohesion defaults to the strength), or — with
+``weakens="cohesion"`` — only the joint's cohesion, its tensile strength kept (Lin
+2022: "joints with different tensile strengths are defined by reducing the bond
+cohesion within the joint planes").  A bond cut by several joints is debonded if any
+of them debonds it, else it takes the smallest strength and cohesion.
 
 Pieces and damage
 -----------------
 :func:`apply_joints` returns the connected components of the remaining (intact or
 weakened) bond graph (``scipy.sparse.csgraph``): ``n_pieces`` counts all of them
 (loose disks included) and ``n_fragments`` those of at least 10 particles (the
-fragment definition of MODEL.md §6; the number to compare with Zhao 2018 Table 2's N);
-``initial_damage`` = debonded / all bonds (Table 2's D_ini).
+fragment definition of docs/model.md#fragment-definition; the number to compare with Zhao 2018
+Table 2's N); ``initial_damage`` = debonded / all bonds (Table 2's D_ini).
 """
 
 from __future__ import annotations
@@ -66,6 +79,7 @@ from scipy.sparse.csgraph import connected_components
 
 __all__ = [
     "LIN2022_CONFIGS",
+    "LIN2022_CONSTRUCTIONS",
     "ZHAO2018_CONFIGS",
     "ZHAO2018_TJ_SPACING_FACTOR",
     "BlockFrame",
@@ -215,13 +229,21 @@ class Joint:
     width : float
         Band width (m, ≥ 0).
     strength : float or None
-        Tensile strength (Pa, > 0) given to the bonds it cuts; None = debonded.
+        Tensile strength (Pa, > 0) given to the bonds it cuts; None = debonded (or, with
+        ``weakens="cohesion"``, unchanged).
     cohesion : float or None
         Cohesion (Pa) of those bonds; None = the same as ``strength``.
     length : float or None
         Trace length (m, > 0) centred on ``point``; None = fully persistent.
     name : str
         A label (e.g. "TJ1 set 2 #3").
+    select : {"crossing", "contact"}
+        Which bonds the joint takes (module docstring): those whose centre-to-centre
+        segment meets the band (default), or those whose contact point lies in it.
+    weakens : {"both", "cohesion"}
+        "both" (default): the cut bonds get ``strength`` and ``cohesion`` (or are
+        debonded when ``strength`` is None); "cohesion": they get ``cohesion`` only
+        (required, Pa > 0), keeping their tensile strength (``strength`` must be None).
 
     Examples
     --------
@@ -230,6 +252,8 @@ class Joint:
     (90.0, 120.0)
     >>> Joint.from_notation("90E", (0.0, 0.01)).line_angle_deg
     0.0
+    >>> Joint((0.05, 0.02), 0.0, cohesion=4.39e6, select="contact", weakens="cohesion").debonds
+    False
     """
 
     point: tuple[float, float]
@@ -240,6 +264,8 @@ class Joint:
     cohesion: float | None = None
     length: float | None = None
     name: str = ""
+    select: str = "crossing"
+    weakens: str = "both"
 
     def __post_init__(self) -> None:
         if len(self.point) != 2:
@@ -267,12 +293,27 @@ class Joint:
                 except ValueError as err:
                     raise ValueError(f"{err}; a joint that debonds its bonds has "
                                      "strength = None") from None
-        if self.cohesion is not None and self.strength is None:
+        if self.select not in ("crossing", "contact"):
+            raise ValueError(f"select = {self.select!r}: valid values 'crossing' (the bond's "
+                             "segment meets the band) or 'contact' (its contact point is in it)")
+        if self.weakens not in ("both", "cohesion"):
+            raise ValueError(f"weakens = {self.weakens!r}: valid values 'both' (tensile strength "
+                             "and cohesion) or 'cohesion' (cohesion only)")
+        if self.weakens == "cohesion":
+            if self.cohesion is None or self.strength is not None:
+                raise ValueError(f"weakens = 'cohesion' with cohesion = {self.cohesion!r}, "
+                                 f"strength = {self.strength!r}: give the cohesion (Pa > 0) "
+                                 "and no strength (the bonds keep their tensile strength)")
+        elif self.cohesion is not None and self.strength is None:
             raise ValueError(f"cohesion = {self.cohesion!r} with strength = None: a "
-                             "debonded joint has no cohesion; give a strength too")
+                             "debonded joint has no cohesion; give a strength too "
+                             "(or weakens = 'cohesion')")
         if self.length is not None:
             object.__setattr__(self, "length",
                                _finite("length", self.length, lo=0.0, lo_open=True))
+            if self.select == "contact":
+                raise ValueError(f"select = 'contact' with length = {self.length!r}: the "
+                                 "contact rule takes persistent joints only (length = None)")
 
     @classmethod
     def from_notation(cls, dip: str, point: tuple[float, float], **kw: object) -> Joint:
@@ -304,6 +345,11 @@ class Joint:
         return -s, c
 
     @property
+    def debonds(self) -> bool:
+        """True when the joint removes the bonds it takes (no strength, no cohesion)."""
+        return self.strength is None and self.weakens == "both"
+
+    @property
     def bond_cohesion(self) -> float | None:
         """The cohesion given to cut bonds (None when debonded)."""
         return self.strength if self.cohesion is None else self.cohesion
@@ -331,7 +377,7 @@ def _check_bonds(n: int, bi: np.ndarray, bj: np.ndarray) -> tuple[np.ndarray, np
 
 
 def _cut_mask(u: np.ndarray, v: np.ndarray, bi: np.ndarray, bj: np.ndarray,
-              joint: Joint) -> np.ndarray:
+              joint: Joint, r: np.ndarray | None = None) -> np.ndarray:
     c, s = joint.direction
     nu, nv = -s, c
     pu, pv = joint.point
@@ -340,6 +386,15 @@ def _cut_mask(u: np.ndarray, v: np.ndarray, bi: np.ndarray, bj: np.ndarray,
     si = du_i * nu + dv_i * nv
     sj = du_j * nu + dv_j * nv
     hw = 0.5 * joint.width
+    if joint.select == "contact":
+        if r is None:
+            raise ValueError(f"joint {joint.name or joint.point!r}: select = 'contact' needs the "
+                             "disk radii (r)")
+        d = np.hypot(u[bi] - u[bj], v[bi] - v[bj])
+        # contact point: midway across the gap between the surfaces, r_i + g/2 from i
+        f = np.where(d > 0.0, (d + r[bi] - r[bj]) / (2.0 * np.where(d > 0.0, d, 1.0)), 0.5)
+        sc = si + f * (sj - si)
+        return (np.abs(sc) <= hw) | ((np.minimum(si, sj) <= 0.0) & (np.maximum(si, sj) >= 0.0))
     if joint.persistent:
         return (np.minimum(si, sj) <= hw) & (np.maximum(si, sj) >= -hw)
     ai = du_i * c + dv_i * s
@@ -361,8 +416,9 @@ def _cut_mask(u: np.ndarray, v: np.ndarray, bi: np.ndarray, bj: np.ndarray,
 
 
 def bonds_crossing(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray, joint: Joint,
-                   frame: BlockFrame | None = None) -> np.ndarray:
-    """Which bonds a joint cuts: the centre-to-centre segment meets the joint band.
+                   frame: BlockFrame | None = None, *, r: np.ndarray | None = None) -> np.ndarray:
+    """Which bonds a joint takes: by its ``select`` rule (module docstring), the
+    centre-to-centre segment meets the joint band, or the contact point lies in it.
 
     Parameters
     ----------
@@ -374,6 +430,8 @@ def bonds_crossing(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray,
         The joint (block frame).
     frame : BlockFrame, optional
         Frame of ``x, y``; None (default) = the block frame.
+    r : array_like of float, shape (n,), optional
+        Disk radii (m); required by ``select="contact"``.
 
     Returns
     -------
@@ -385,12 +443,25 @@ def bonds_crossing(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray,
     >>> j = Joint((1.5, 0.0), 0.0, width=0.2)        # transversal band 1.4 <= u <= 1.6
     >>> bonds_crossing(u, v, np.array([0, 1, 2]), np.array([1, 2, 3]), j).tolist()
     [False, True, False]
+    >>> jc = Joint((1.2, 0.0), 0.0, width=0.2, select="contact")   # 1.1 <= u <= 1.3
+    >>> bonds_crossing(u, v, np.array([0, 1, 2]), np.array([1, 2, 3]), jc,
+    ...                r=np.full(4, 0.5)).tolist()           # contacts at u = 0.5, 1.5, 2.5
+    [False, True, False]
     """
     u, v = _block_coords(x, y, frame)
     bi, bj = _check_bonds(u.shape[0], bi, bj)
     if not isinstance(joint, Joint):
         raise ValueError(f"joint = {joint!r}: expected a dem.joints.Joint")
-    return _cut_mask(u, v, bi, bj, joint)
+    return _cut_mask(u, v, bi, bj, joint, _radii(r, u.shape[0]))
+
+
+def _radii(r: np.ndarray | None, n: int) -> np.ndarray | None:
+    if r is None:
+        return None
+    rr = np.asarray(r, float)
+    if rr.shape != (n,):
+        raise ValueError(f"r: expected shape ({n},), got {rr.shape}")
+    return rr
 
 
 @dataclass(frozen=True, eq=False)
@@ -439,8 +510,8 @@ class JointResult:
 
     @property
     def weakened(self) -> np.ndarray:
-        """Bonds kept with a joint's strength (bool, shape (nb,))."""
-        return ~np.isnan(self.strength_override)
+        """Bonds kept with a joint's strength or cohesion (bool, shape (nb,))."""
+        return ~np.isnan(self.strength_override) | ~np.isnan(self.cohesion_override)
 
     def __repr__(self) -> str:
         return (f"JointResult(n_bonds={self.debonded.shape[0]}, debonded={int(self.debonded.sum())}, "
@@ -464,7 +535,7 @@ def apply_joints(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray,
     frame : BlockFrame, optional
         Frame of ``x, y``; None = the block frame.
     r : array_like of float, shape (n,), optional
-        Radii (m), for ``mean_nominal_size``.
+        Radii (m), for ``mean_nominal_size`` and the joints with ``select="contact"``.
     min_particles : int
         Smallest piece counted in ``n_fragments`` (default 10, ≥ 1).
 
@@ -488,6 +559,7 @@ def apply_joints(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray,
     if mp < 1:
         raise ValueError(f"min_particles = {min_particles!r}: must be >= 1")
     nb = bi.shape[0]
+    rr = _radii(r, n)
     debonded = np.zeros(nb, bool)
     strength = np.full(nb, np.nan)
     cohesion = np.full(nb, np.nan)
@@ -495,12 +567,13 @@ def apply_joints(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray,
     for k, joint in enumerate(joints):
         if not isinstance(joint, Joint):
             raise ValueError(f"joints[{k}] = {joint!r}: expected a dem.joints.Joint")
-        cut = _cut_mask(u, v, bi, bj, joint)
+        cut = _cut_mask(u, v, bi, bj, joint, rr)
         which[cut & (which < 0)] = k
-        if joint.strength is None:
+        if joint.debonds:
             debonded |= cut
         else:
-            strength[cut] = np.fmin(strength[cut], joint.strength)
+            if joint.strength is not None:
+                strength[cut] = np.fmin(strength[cut], joint.strength)
             cohesion[cut] = np.fmin(cohesion[cut], joint.bond_cohesion)
     strength[debonded] = np.nan
     cohesion[debonded] = np.nan
@@ -511,10 +584,7 @@ def apply_joints(x: np.ndarray, y: np.ndarray, bi: np.ndarray, bj: np.ndarray,
     sizes = np.bincount(labels, minlength=n_pieces).astype(np.int64)
     frag = sizes >= mp
     mean_size = math.nan
-    if r is not None:
-        rr = np.asarray(r, float)
-        if rr.shape != (n,):
-            raise ValueError(f"r: expected shape ({n},), got {rr.shape}")
+    if rr is not None:
         area = np.bincount(labels, weights=np.pi * rr * rr, minlength=n_pieces)
         if frag.any():
             mean_size = float(np.mean(np.sqrt(area[frag] / area.sum())))
@@ -658,7 +728,7 @@ def random_joint_set(n_joints: int, dip_deg: float, length: float, height: float
 def zhao2018_joints(config: str, length: float, height: float,
                     rng: np.random.Generator | int | None = None, spacing: float | None = None,
                     *, width: float = 3e-3) -> list[Joint]:
-    """The joints of a Zhao et al. (2018) configuration (SCENES.md S3), block frame.
+    """The joints of a Zhao et al. (2018) configuration (docs/scenes.md#s3-zhao2018), block frame.
 
     * T1: intact (no joints).
     * T2 / T3: one / two transversal joints (0°E) equally dividing the length
@@ -737,18 +807,37 @@ def zhao2018_joints(config: str, length: float, height: float,
     return out
 
 
+#: the joint constructions of :func:`lin2022_joints`
+LIN2022_CONSTRUCTIONS = ("crossing_strength", "cohesion_band", "cohesion_band_cutoff")
+
+
 def lin2022_joints(config: str, length: float, height: float, *,
-                   width: float = 1.5e-3) -> list[Joint]:
-    """The joints of a Lin et al. (2022) configuration (SCENES.md S4), block frame.
+                   width: float = 1.5e-3, construction: str = "crossing_strength",
+                   friction_angle_deg: float = 30.0) -> list[Joint]:
+    """The joints of a Lin et al. (2022) configuration (docs/scenes.md#s4-lin2022), block frame.
 
     T1–T3: one transversal joint (0°E, full height) at u = L/2; T4–T6: two, at L/3 and
-    2L/3; ``width`` wide (1.5 mm).  Joint tensile strength: 0 for T1 and T4 — taken as
-    fully debonded (``strength=None``: a bond of zero strength would break at the first
-    tension or shear anyway, and carrying it would add a spurious bond stiffness in
-    compression) — 4.39 MPa for T2/T5 and 8.61 MPa for T3/T6.  The paper gives only
-    the joint tensile strength; the joint cohesion is set equal to it, since the
-    intact bond has cohesion = tensile strength (95 MPa, Table 1), so the joint keeps
-    the bond's ratio of 1.
+    2L/3; ``width`` wide (1.5 mm).  Joint tensile strength σ: 0 for T1 and T4, 4.39 MPa
+    for T2/T5 and 8.61 MPa for T3/T6.  The joints of strength 0 are debonded in every
+    construction ("defined simply by debonding the particles within the joint plane":
+    every bond of a disk in the band and every bond straddling it, ``select="crossing"``).
+    The joints of strength σ > 0 are made by one of ``construction``:
+
+    * ``"crossing_strength"`` (the default, kept for comparison): the bonds whose segment
+      meets the band get tensile strength = cohesion = σ.
+    * ``"cohesion_band"`` — as the paper says: "the joints with different tensile
+      strengths are defined by reducing the bond cohesion within the joint planes" and
+      "the block strength remains unchanged".  The bonds *within* the band (contact point
+      in it, :class:`Joint` ``select="contact"``) get cohesion c = σ; their tensile
+      strength stays the intact bond's (95 MPa).  Under PFC's linear parallel bond law
+      (``criterion = "linearpbond"`` in :mod:`dem.effects.bonds`) the shear strength
+      c − σ_n tan φ then vanishes at a mean tensile stress c / tan φ (1.73 σ at
+      φ = 30°), so reducing the cohesion weakens the joint in tension too.
+    * ``"cohesion_band_cutoff"``: the same band with c = σ tan φ, so that a joint bond in
+      pure tension breaks at σ itself (the reading of σ as the bonds' tensile limit).
+
+    The paper does not say which of the last two its σ is (or whether σ is a measured,
+    macroscopic strength of the jointed specimen), hence both.
 
     Parameters
     ----------
@@ -758,19 +847,47 @@ def lin2022_joints(config: str, length: float, height: float, *,
         Block size (m, > 0; the paper's 0.094 × 0.045).
     width : float
         Joint band width (m, ≥ 0; default 1.5e-3).
+    construction : str
+        One of :data:`LIN2022_CONSTRUCTIONS` (see above).
+    friction_angle_deg : float
+        Bond friction angle φ (degrees, [0, 90); Table 1: 30), for
+        ``"cohesion_band_cutoff"``.
 
     Examples
     --------
     >>> js = lin2022_joints("T5", 0.094, 0.045)
     >>> [round(j.point[0], 4) for j in js], js[0].strength, js[0].bond_cohesion
     ([0.0313, 0.0627], 4390000.0, 4390000.0)
+    >>> j = lin2022_joints("T3", 0.094, 0.045, construction="cohesion_band")[0]
+    >>> j.strength, j.bond_cohesion, j.select, j.weakens
+    (None, 8610000.0, 'contact', 'cohesion')
+    >>> round(lin2022_joints("T2", 0.094, 0.045,
+    ...                      construction="cohesion_band_cutoff")[0].bond_cohesion / 1e6, 3)
+    2.535
     """
     key = str(config).upper()
     if key not in LIN2022_CONFIGS:
         raise ValueError(f"config = {config!r}: valid Lin 2022 configurations are "
                          f"{', '.join(LIN2022_CONFIGS)}")
+    if construction not in LIN2022_CONSTRUCTIONS:
+        raise ValueError(f"construction = {construction!r}: valid values are "
+                         f"{', '.join(LIN2022_CONSTRUCTIONS)}")
     length, height = _block_size(length, height)
     width = _finite("width", width, lo=0.0)
+    phi = _finite("friction_angle_deg", friction_angle_deg, lo=0.0, unit="degrees")
+    if phi >= 90.0:
+        raise ValueError(f"friction_angle_deg = {friction_angle_deg!r}: valid range [0, 90) "
+                         "degrees")
     n_j, strength = LIN2022_CONFIGS[key]
-    return [Joint((length * (k + 1) / (n_j + 1), 0.5 * height), 0.0, "E", width, strength,
-                  name=f"Lin {key} #{k + 1}") for k in range(n_j)]
+    if strength is None or construction == "crossing_strength":
+        kw: dict[str, object] = {"strength": strength}
+    else:
+        c = strength if construction == "cohesion_band" else strength * math.tan(
+            math.radians(phi))
+        if c <= 0.0:
+            raise ValueError(f"friction_angle_deg = {friction_angle_deg!r}: the cut-off "
+                             "construction needs φ > 0 (c = σ tan φ)")
+        kw = {"cohesion": c, "select": "contact", "weakens": "cohesion"}
+    return [Joint((length * (k + 1) / (n_j + 1), 0.5 * height), 0.0, "E", width,
+                  name=f"Lin {key} #{k + 1}", **kw)  # type: ignore[arg-type]
+            for k in range(n_j)]

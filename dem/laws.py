@@ -1,6 +1,6 @@
 """The DEM's linear spring–dashpot law with the no-attraction clamp, in closed form.
 
-The normal force F = k δ + c δ̇ is clamped at F ≥ 0 (MODEL.md §7), so a contact
+The normal force F = k δ + c δ̇ is clamped at F ≥ 0 (docs/model.md#normal-contact), so a contact
 ends when F reaches 0 — before the overlap closes — and the disks then separate
 freely.  The clamp raises the restitution above the textbook unclamped value
 e = exp(−ζπ/sqrt(1 − ζ²)) (e.g. ζ = 0.2155 gives e = 0.500 unclamped but 0.550
@@ -80,8 +80,9 @@ def damping_ratio(restitution_: float) -> float:
     hi = 1.0
     while _clamped(hi)[0] > e:
         hi *= 2.0
-        if hi > 1e12:  # pragma: no cover - e astronomically small
-            raise ValueError(f"restitution = {e!r} is too small for a linear dashpot")
+        if hi > 1e7:  # beyond, the overdamped roots cancel to zero in floating point
+            raise ValueError(f"restitution = {e!r} is too small for a linear dashpot: "
+                             f"valid range [{_clamped(1e7)[0]:.1e}, 1]")
     return brentq(lambda z: _clamped(z)[0] - e, 0.0, hi, xtol=1e-15, rtol=1e-15)
 
 

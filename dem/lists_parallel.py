@@ -9,7 +9,7 @@ sequential (the prefix sums, the cost split) stays serial. The parallel kernels
 (``advance_parallel``, ``advance_team`` in :mod:`dem.kernel`) call them between their
 parallel regions with their current chunk split as ``bounds``, so that each thread
 builds the rows it will read in the next force phases; there the serial rebuild was an
-Amdahl term of the 2-thread step (``docs/scaling.md``).
+Amdahl term of the 2-thread step (``docs/performance.md``).
 
 Each call opens one or two Numba ``prange`` regions (~2 µs each on two threads), so for
 a handful of disks the serial functions are faster; the results are the same.
@@ -17,13 +17,11 @@ a handful of disks the serial functions are faster; the results are the same.
 
 from __future__ import annotations
 
-import hashlib
-from pathlib import Path
-
 import numpy as np
 from numba import njit, prange
 
 import dem.neighbours as _neighbours
+from dem.cache_stamp import forget_stale
 from dem.neighbours import (
     ROOM_PER_DISK,
     cell_sort,
@@ -66,10 +64,10 @@ def kick_bounds(pb, n, num=KICK_SHIFT[0], den=KICK_SHIFT[1]):
     ``pb`` the chunk with the fewer, busier disks waits for the other's kick at every
     step (bench_kink, N = 1,116: 476 and 640 disks). Kicking on equal counts instead
     would move the rows between the threads' ranges to the other core and back at each
-    step; part of the way is best. ``python benchmarks/bench_kick_split.py`` (team kernel,
+    step; part of the way is best. Measured (team kernel,
     bench_kink, N = 1,116, 30 interleaved rounds of 1,000 steps, median against ``pb``):
     1/5, 2/5, 3/5 and all of the way gave +2.6 %, +4.3 %, +3.0 % and −3.3 %
-    (``docs/scaling.md``, session 8, also for 400 and 4,000 disks). A disk's kick does
+    (``docs/performance.md``; also for 400 and 4,000 disks). A disk's kick does
     not depend on the thread that makes it, so neither do the results.
 
     Examples
@@ -276,25 +274,9 @@ def forget_stale_cache() -> bool:
     >>> forget_stale_cache()  # at import it has already run: nothing to do
     False
     """
-    stamp = hashlib.sha256(Path(_neighbours.__file__).read_bytes()).hexdigest()[:16]
     funcs = (even_bounds, kick_bounds, check_bounds, build_pair_list_parallel,
              transfer_history_parallel, build_wall_list_parallel, split_cost_parallel)
-    caches = [getattr(f, "_cache", None) for f in funcs]
-    if any(not hasattr(c, "_cache_path") for c in caches):
-        return False  # no on-disk cache (e.g. NUMBA_DISABLE_JIT): nothing can be stale
-    mark = Path(caches[0]._cache_path) / NEIGHBOURS_STAMP
-    try:
-        if mark.read_text() == stamp:
-            return False
-    except OSError:
-        pass
-    try:
-        for c in caches:
-            c.flush()
-        mark.write_text(stamp)
-    except OSError:
-        return False  # an unwritable cache: Numba will not save there either
-    return True
+    return forget_stale(funcs, [_neighbours], NEIGHBOURS_STAMP)
 
 
 forget_stale_cache()

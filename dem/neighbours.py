@@ -8,7 +8,7 @@ the pair list when some disk's displacement since the last build, less a common 
 pair move), and the wall list when some disk's absolute displacement plus the terrain's
 own exceeds ``skin`` (a disk's wall list holds every segment within ``r_i + skin``, and
 only the disk and the terrain move), so no contact can be missed between rebuilds
-(:data:`dem.kernel.REBUILD_SRC`, :data:`dem.kernel.WALL_STALE`).  Because rows are
+(:data:`dem.kernel.snippets.REBUILD_SRC`, :data:`dem.kernel.snippets.WALL_STALE`).  Because rows are
 sorted and entries out of contact carry no history, *when* the lists are rebuilt does
 not change a serial run by a single bit.
 
@@ -18,7 +18,7 @@ disk; beyond that (a disk thrown far away would blow up the grid) they are hashe
 which the distance test removes (:func:`cell_sort`).  Work is O(N) for a bounded number
 of disks per cell either way; the dense grid keeps neighbouring cells next to each other
 in memory: bench_kink's pair list builds 2.5×, 3.4× and 3.6× faster than hashed for
-1,116, 10,152 and 100,890 disks (``benchmarks/bench_cell_grid.py``).
+1,116, 10,152 and 100,890 disks (``docs/performance.md``).
 
 Contact history (the tangential spring of each pair or disk–segment contact) lives
 in arrays aligned with the lists; :func:`transfer_history` carries it across a
@@ -419,7 +419,7 @@ def wall_fill(i0, i1, x, y, r, skin, seg, start, out):
 def build_wall_list(x, y, r, skin, seg):
     """Per-disk list of terrain segments within ``r_i + skin`` (CSR).
 
-    ``seg`` is the segment table of :mod:`dem.kernel` (columns x0, y0, x1, y1, ux, uy,
+    ``seg`` is the segment table of :mod:`dem.tables` (columns x0, y0, x1, y1, ux, uy,
     length, ...); positions are in the terrain's frame.
 
     Examples
@@ -497,8 +497,7 @@ COST_CONTACT, COST_ENTRY = 10.0, 1.0
 #: thread's share of the difference: with 4.0 the chunk with more disks was again
 #: 0.5-0.9 µs slower than its estimate at N = 1,116, with 6.0 ~0; the team step 2.3 %,
 #: 5.8 % and 3.8 % shorter at 1,116, +1.8 % at 4,130, -0.2 % at 418, and the regions
-#: kernel -0.8 % at 10,152 (within the scatter) (``benchmarks/bench_cost_split.py``,
-#: docs/scaling.md)
+#: kernel -0.8 % at 10,152 (within the scatter) (``docs/performance.md``)
 COST_DISK = 6.0
 
 

@@ -7,17 +7,13 @@ into the engine.
 
 Series (SI units)
 -----------------
-``t`` (s); ``px``, ``py`` (total momentum of the mobile disks, kg m/s);
-``kinetic`` (translational + rotational, J), ``kinetic_rot`` (J); ``potential``
-(Σ m g y, J; zero without gravity); ``elastic`` (energy in contact springs, J);
-``dissipated`` (dashpot + friction work, accumulated directly, J) and its parts
-``dissipated_damping`` (dashpots + local damping), ``dissipated_friction`` and the finer
-``dissipated_dashpot_pairs``, ``dissipated_dashpot_terrain``, ``dissipated_local_damping``,
-``dissipated_friction_pairs``, ``dissipated_friction_terrain`` (present when the effect
-is); ``w_ext`` (work done by a moving
-terrain, J, only with base shaking); ``stress_proxy_max`` (largest σ_i at the
-sample, Pa, only with the stress proxy); ``px_<group>``, ``py_<group>`` per
-particle set; ``terrain_fx``, ``terrain_fy`` (total terrain force on the disks, N).
+Every series is declared, with its units and a one-line doc, by the outputs every run
+has (:data:`dem.effects.base_outputs.BASE_OUTPUTS`: ``t``, ``px``, ``py``, ``kinetic``,
+``potential``, ``elastic``, ``dissipated`` and its parts, ``px_<group>`` ...) or by the
+effect that produces it (e.g. ``w_ext`` by ``base_shaking``, ``damage`` by ``bonds``).
+:func:`dem.effects.series_info` lists them (name → units, doc, effect),
+:func:`dem.effects.series_table` prints them, and :attr:`Result.units` gives the units
+of a result's series.
 """
 
 from __future__ import annotations
@@ -30,15 +26,8 @@ from typing import Any
 
 import numpy as np
 
-#: series that exist only when an effect is declared
-SERIES_NEEDS = {
-    "stress_proxy_max": "stress_proxy",
-    "w_ext": "base_shaking",
-    "damage": "bonds",
-    "fragmentation_energy": "bonds",
-    "terrain_fx": "terrain",
-    "terrain_fy": "terrain",
-}
+from dem.effects import declared_by, series_info, series_units
+from dem.scene import scene_value
 
 
 class ObservableError(KeyError):
@@ -55,13 +44,17 @@ class Series(dict):
     effects: tuple[str, ...] = ()
 
     def __missing__(self, key: str) -> np.ndarray:
-        need = SERIES_NEEDS.get(key)
+        info = series_info().get(key)
+        need = info.effect if info is not None else None
         if need is not None and need not in self.effects:
             raise ObservableError(
                 f"series {key!r} needs effect '{need}', which scene {self.scene_name!r} does not "
                 f"declare (declared: {', '.join(self.effects)})"
             )
         raise ObservableError(f"no series {key!r}; available: {', '.join(sorted(self))}")
+
+
+_REQUIRED = object()
 
 
 @dataclass
@@ -73,13 +66,14 @@ class Result:
     series : Series
         Name → array sampled at the output cadence (see module docstring).
     snapshots : list[dict]
-        Per-particle fields (``t``, ``x``, ``y``, ``vx``, ``vy``, ``omega``,
-        ``radius``, ``group``, and ``stress_proxy`` when declared).
+        Per-particle fields: the declared snapshot outputs (``t``, ``x``, ``y``, ``vx``,
+        ``vy``, ``omega``, ``radius``, ``group``, ``mass`` and the effects' own, e.g.
+        ``stress_proxy``; :func:`dem.effects.outputs`).
     scene : dict
         The scene table that produced the run.
     meta : dict
-        Versions, seed, scene hash, timing, events (first floor contact,
-        stress-proxy maximum, rebuilds).
+        Versions, seed, scene hash, timing, the declared events (rebuilds, first floor
+        contact, stress-proxy maximum ...) and ``series_units`` (name → units).
     bonds : dict
         ``{"i": ..., "j": ...}``: the bonded pairs (i < j) whose state the snapshots'
         ``bond_broken`` arrays give; empty without the bonds effect.
@@ -93,10 +87,59 @@ class Result:
 
     @property
     def effects(self) -> tuple[str, ...]:
+        """Names of the scene's effects."""
         return tuple(self.meta.get("effects", ()))
 
-    def _need(self, effect: str, what: str) -> None:
-        if effect not in self.effects:
+    @property
+    def units(self) -> dict[str, str | None]:
+        """SI units of each series (name → units; None for a series no effect declares).
+
+        Recorded in ``meta["series_units"]`` by the run; for older results, looked up
+        in the declarations (:func:`dem.effects.series_info`).
+
+        Examples
+        --------
+        >>> import dem
+        >>> r = dem.run(dem.load_scene("free_fall"), progress=False)
+        >>> r.units["kinetic"], r.units["px"]
+        ('J', 'kg m/s')
+        """
+        saved = self.meta.get("series_units") or {}
+        return {k: saved.get(k, series_units(k)) for k in self.series}
+
+    def param(self, name: str, default: Any = _REQUIRED) -> Any:
+        """A parameter of the run's scene, named as :func:`dem.load_scene` overrides name it.
+
+        ``name`` is one of the scene's shortcuts (its ``[overrides]``, e.g. ``slope_deg``,
+        ``n_particles``, ``restitution``, and ``duration``, ``seed``) or a key path
+        (``effects__friction__mu`` or ``effects.friction.mu``); a key the scene left
+        out gives its declared default.  ``dt`` is the time step the run used (s), also
+        where the scene said ``"auto"``.  Values keep the scene's units (SI, angles in
+        degrees where the key says ``_deg``).
+
+        Raises :class:`ObservableError` naming the scene's shortcuts when ``name`` is
+        unknown, unless a ``default`` is given.
+
+        Examples
+        --------
+        >>> import dem
+        >>> r = dem.run(dem.load_scene("free_fall"), progress=False)
+        >>> r.param("duration"), r.param("dt") == r.meta["dt"]
+        (0.5, True)
+        >>> r.param("slope_deg", default=None) is None
+        True
+        """
+        if name == "dt" and "dt" in self.meta:
+            return self.meta["dt"]
+        try:
+            return scene_value(self.scene, name)
+        except KeyError as err:
+            if default is not _REQUIRED:
+                return default
+            raise ObservableError(f"scene {self.meta.get('scene_name')!r}: {err.args[0]}") from None
+
+    def _need(self, effect: str | None, what: str) -> None:
+        if effect is not None and effect not in self.effects:
             raise ObservableError(
                 f"{what} needs effect '{effect}', which scene {self.meta.get('scene_name')!r} "
                 f"does not declare (declared: {', '.join(self.effects)})"
@@ -107,14 +150,14 @@ class Result:
 
         Raises :class:`ObservableError` when no disk touched the floor.
         """
-        self._need("terrain", "first_floor_contact()")
+        self._need(declared_by("event", "first_floor_contact"), "first_floor_contact()")
         ev = self.meta.get("first_floor_contact")
         if not ev:
             raise ObservableError("no disk touched a floor segment during the run")
         return dict(ev)
 
     def momentum_boost(self) -> float:
-        """Zhao et al. (2017) boost (p_peak − p_h0)/p_h0 (MODEL.md §7).
+        """Zhao et al. (2017) boost (p_peak − p_h0)/p_h0 (docs/model.md#momentum-boost-dem).
 
         p_h0 is the horizontal momentum of all mobile disks at the step of the first
         floor contact (recorded exactly by the kernel), p_peak the largest sampled
@@ -145,12 +188,12 @@ class Result:
 
         Raises :class:`ObservableError` when the scene does not declare ``stress_proxy``.
         """
-        self._need("stress_proxy", "stress_peak_x()")
+        self._need(declared_by("event", "stress_proxy_peak"), "stress_peak_x()")
         return float(self.meta["stress_proxy_peak"]["x"])
 
     def stress_peak(self) -> dict[str, float]:
         """Largest stress proxy of the run (Pa) with its time (s) and position (m)."""
-        self._need("stress_proxy", "stress_peak()")
+        self._need(declared_by("event", "stress_proxy_peak"), "stress_peak()")
         return dict(self.meta["stress_proxy_peak"])
 
     def energy_balance(self) -> dict[str, np.ndarray]:
@@ -185,13 +228,13 @@ class Result:
         """Fragments at the snapshot nearest to ``time`` (last by default).
 
         Fragments are connected sets of at least ``min_particles`` disks joined by intact
-        bonds (MODEL.md §6), as a :class:`dem.clusters.FragmentTable` (mass kg, area m²,
-        nominal size sqrt(A_f/A_0), centre m, velocity m/s, kinetic energy J, per-disk
-        labels).  Needs the ``bonds`` effect.
+        bonds (docs/model.md#fragment-definition), as a :class:`dem.observables.FragmentTable`
+        (mass kg, area m², nominal size sqrt(A_f/A_0), centre m, velocity m/s, kinetic energy J,
+        per-disk labels).  Needs the ``bonds`` effect.
         """
-        from dem.clusters import snapshot_fragments
+        from dem.observables.fragments import snapshot_fragments
 
-        self._need("bonds", "fragments()")
+        self._need(declared_by("snapshot", "bond_broken"), "fragments()")
         return snapshot_fragments(self.snapshot_at(time), self.bonds,
                                   min_particles=min_particles,
                                   reference_area=float(np.sum(np.pi * self.snapshots[0]["radius"] ** 2)))
@@ -203,7 +246,7 @@ class Result:
         the mass, ``L_c`` mass centre; ``H_over_L`` = fall / travel of the mass centre
         between the first snapshot and the one at ``time`` (last by default).
         """
-        from dem.analysis import runouts
+        from dem.observables.runout import runouts
 
         first, snap = self.snapshots[0] if self.snapshots else None, self.snapshot_at(time)
         m = np.asarray(snap["mass"])
@@ -216,6 +259,23 @@ class Result:
                 "H_over_L": float(out.H_over_L) if out.H_over_L is not None else float("nan")}
 
     # ------------------------------------------------------------------ files
+    def to_xarray(self) -> Any:
+        """The series as an :class:`xarray.Dataset`: ``time`` (s) as the coordinate, the
+        per-set series on a ``group`` dimension, CF ``units`` and ``long_name`` on every
+        variable, scene name, hash and parameters as global attributes
+        (:mod:`dem.formats.netcdf`).  Needs xarray (``python -m pip install -e ".[io]"``).
+
+        Examples
+        --------
+        >>> import dem
+        >>> ds = dem.run(dem.load_scene("free_fall"), progress=False).to_xarray()
+        >>> ds["kinetic"].attrs["units"], ds.attrs["scene_name"]
+        ('J', 'free_fall')
+        """
+        from dem.formats.netcdf import to_dataset
+
+        return to_dataset(self)
+
     def save(self, path: str | Path) -> Path:
         """Write the result to one ``.npz`` file (series, snapshots, scene, meta).
 

@@ -5,8 +5,13 @@ shape) with the sections ``[scene]``, ``[terrain]``, ``[particles.<set>]``,
 ``[effects.<name>]``, ``[run]`` and optional ``[overrides]``.  Every key is
 validated: unknown keys, unknown effect names, missing parameters and values out
 of range are refused with a :class:`~dem.effects.base.SceneError` naming the key,
-the value and the valid range.  See ``dem/scenes/*.toml`` for documented examples
-and :func:`load_scene` for overrides.
+the value and the valid range; numbers must be finite.  Derived settings are checked
+too: ``[run]`` gives exactly one of ``duration`` (s) or ``n_steps`` (an override of one
+replaces the other); the time step lies within :meth:`Scene.dt_stable`; dt ≤
+``output_interval`` ≤ ``duration``; the run has at most ``run.max_steps`` steps (default
+10⁸, raise it to run longer); a scene has at least one disk, of finite mass, none moving
+more than half the smallest radius per step.  See ``dem/scenes/*.toml`` for documented
+examples and :func:`load_scene` for overrides.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from dem.effects import REGISTRY, Effect
-from dem.effects.base import Param, SceneError
+from dem.effects.base import Param, SceneError, take_table
 from dem.geometry import (
     Particles,
     TerrainPart,
@@ -34,8 +39,9 @@ from dem.geometry import (
     lammps_bench_block,
     place_on_slope,
 )
-from dem.kernel import SEG, SEG_COLUMNS, TAG_FLOOR, TAG_OTHER, TAG_SLOPE
 from dem.laws import damping_ratio
+from dem.stop_rules import StopRule, check_rules, parse_stop
+from dem.tables import SEG, SEG_COLUMNS, TAG_FLOOR, TAG_OTHER, TAG_SLOPE
 
 TOP_KEYS = {"scene", "terrain", "particles", "effects", "run", "overrides"}
 TAGS = {"slope": TAG_SLOPE, "floor": TAG_FLOOR, "other": TAG_OTHER}
@@ -47,29 +53,12 @@ def _num(key: str, value: Any, p: Param) -> float:
 
 
 def _int(key: str, value: Any, lo: int, hi: int = 10**9) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | float) or int(value) != value:
+    if (isinstance(value, bool) or not isinstance(value, int | float)
+            or not math.isfinite(value) or int(value) != value):
         raise SceneError(f"{key} = {value!r}: expected an integer in [{lo}, {hi}]")
     if not lo <= int(value) <= hi:
         raise SceneError(f"{key} = {value!r} is out of range: valid range [{lo}, {hi}]")
     return int(value)
-
-
-def _take(table: dict[str, Any], allowed: dict[str, Any], where: str) -> dict[str, Any]:
-    """Check ``table``'s keys against ``allowed`` (key → default, ``...`` = required)."""
-    unknown = sorted(set(table) - set(allowed))
-    if unknown:
-        raise SceneError(
-            f"{where}.{unknown[0]} is not a valid key; valid keys: {', '.join(sorted(allowed))}"
-        )
-    out = {}
-    for k, default in allowed.items():
-        if k in table:
-            out[k] = table[k]
-        elif default is ...:
-            raise SceneError(f"{where}.{k} is missing")
-        else:
-            out[k] = default
-    return out
 
 
 @dataclass
@@ -85,13 +74,26 @@ class RunControl:
     skin: float | str
     max_overlap: float
     overlap_tolerance: float
+    #: rules that end the run on an event (:mod:`dem.stop_rules`); () = at the duration
+    stop: tuple[StopRule, ...] = ()
 
 
 RUN_KEYS: dict[str, Any] = {
-    "duration": ..., "dt": "auto", "safety": 0.02, "output_interval": ...,
+    "duration": None, "dt": "auto", "safety": 0.02, "output_interval": ...,
     "snapshot_interval": 0.0, "seed": 1, "skin": "auto", "max_overlap": 0.5,
-    "overlap_tolerance": 0.01, "n_steps": None,
+    "overlap_tolerance": 0.01, "n_steps": None, "max_steps": 10**8,
+    "stop": None,
 }
+
+#: the ``[run]`` keys that set the length of a run: a scene gives exactly one of them
+RUN_LENGTH_KEYS = ("duration", "n_steps")
+
+
+def _table(key: str, value: Any) -> dict[str, Any]:
+    """``value`` if it is a table, else a :class:`SceneError` naming ``key``."""
+    if not isinstance(value, dict):
+        raise SceneError(f"{key} = {value!r}: expected a table ([{key}] with keys)")
+    return value
 
 
 @dataclass
@@ -110,6 +112,9 @@ class Scene:
     run : RunControl
     raw : dict
         The complete input table after overrides (what :meth:`to_dict` returns).
+    bonds : BondSet or None
+        The bonds, found by the bonds effect's :meth:`~dem.effects.base.Effect.setup_scene`
+        (each effect completes the scene in such a hook once its particles exist).
     """
 
     name: str
@@ -141,15 +146,43 @@ class Scene:
         >>> s.n_particles, s.dt
         (1, 0.001)
         """
-        raw = copy.deepcopy(table)
+        where = ["scene table"]  # the part being read, named when a value is of a wrong type
+        try:
+            return cls._from_dict(table, base_dir, where)
+        except SceneError as err:
+            text = str(err)
+            if "\n" in text or "\r" in text:  # a key or value with a line break, quoted raw
+                raise SceneError(text.replace("\r", "\\r").replace("\n", "\\n")) from None
+            raise
+        except (TypeError, AttributeError, IndexError, KeyError) as err:
+            raise SceneError(f"{where[-1]}: a value of the wrong type or shape "
+                             f"({' '.join(str(err).split())})") from None
+        except (ValueError, ArithmeticError) as err:
+            if isinstance(err, SceneError):
+                raise
+            raise SceneError(f"{' '.join(str(err).split())} (in {where[-1]})") from None
+
+    @classmethod
+    def _from_dict(cls, table: dict[str, Any], base_dir: str | Path | None,
+                   where: list[str]) -> Scene:
+        raw = copy.deepcopy(_table("scene table", table))
         unknown = sorted(set(raw) - TOP_KEYS)
         if unknown:
             raise SceneError(
                 f"{unknown[0]} is not a scene section; valid sections: {', '.join(sorted(TOP_KEYS))}"
             )
-        head = _take(raw.get("scene", {}), {"name": "unnamed", "description": "",
+        for sec in TOP_KEYS & set(raw):
+            _table(sec, raw[sec])
+        for sec in ("particles", "effects"):
+            for name, sub in raw.get(sec, {}).items():
+                _table(f"{sec}.{name}", {} if sub is None else sub)
+        if not raw.get("particles"):
+            raise SceneError("particles: the scene has no disks; give at least one "
+                             "[particles.<set>] table")
+        head = take_table(raw.get("scene", {}), {"name": "unnamed", "description": "",
                                             "thickness": 1.0}, "scene")
         thickness = _num("scene.thickness", head["thickness"], POS)
+        where.append("terrain")
         terrain = _terrain(raw.get("terrain"), base_dir)
         rng = np.random.default_rng(_int("run.seed", raw.get("run", {}).get("seed", 1), 0, 2**63))
         psets, groups, frames = [], {}, {}
@@ -157,6 +190,7 @@ class Scene:
             if not isinstance(ptable, dict):
                 raise SceneError(f"particles.{gname} must be a table")
             groups[gname] = len(groups)
+            where.append(f"particles.{gname}")
             psets.append(_particles(gname, ptable, groups[gname], terrain, raw, rng, base_dir,
                                     frames))
         particles = Particles.concat(psets)
@@ -169,21 +203,27 @@ class Scene:
                 )
         for ename, ecls in REGISTRY.items():
             if ename in etable:
-                t = dict(etable[ename] or {})
-                if ename == "base_shaking" and base_dir is not None:
-                    t.setdefault("base_dir", str(base_dir))
-                effects[ename] = ecls.from_table(t)
+                where.append(f"effects.{ename}")
+                effects[ename] = ecls.from_scene_table(
+                    dict(etable[ename] or {}), str(base_dir) if base_dir is not None else None)
         for ename, eff in effects.items():
             for need in eff.needs:
                 if need not in effects:
                     raise SceneError(
                         f"effects.{ename} needs effects.{need}, which the scene does not declare"
                     )
-        if "terrain" in effects and not terrain:
-            raise SceneError("effects.terrain is declared but the scene has no [terrain]")
-        rt = _take(raw.get("run", {}), RUN_KEYS, "run")
+        where.append("run")
+        rt = take_table(raw.get("run", {}), RUN_KEYS, "run")
+        given = [k for k in RUN_LENGTH_KEYS if rt[k] is not None]
+        if not given:
+            raise SceneError("run.duration is missing: give run.duration (s) or run.n_steps")
+        if len(given) != 1:
+            raise SceneError(
+                "run: give exactly one of run.duration (s) or run.n_steps (steps), got "
+                f"{' and '.join(given) if given else 'neither'}")
         run = RunControl(
-            duration=_num("run.duration", rt["duration"], Param("s", "", lo=0.0, lo_open=True)),
+            duration=(1.0 if rt["duration"] is None else
+                      _num("run.duration", rt["duration"], Param("s", "", lo=0.0, lo_open=True))),
             dt=rt["dt"],
             safety=_num("run.safety", rt["safety"],
                         Param("-", "", lo=0.0, lo_open=True, hi=2.0 / math.pi)),
@@ -197,24 +237,37 @@ class Scene:
                              Param("-", "", lo=0.0, lo_open=True, hi=1.0)),
             overlap_tolerance=_num("run.overlap_tolerance", rt["overlap_tolerance"],
                                    Param("-", "", lo=0.0, hi=1.0)),
+            stop=parse_stop(rt["stop"]),
         )
         scene = cls(name=str(head["name"]), description=str(head["description"]),
                     thickness=thickness, particles=particles, terrain=terrain, effects=effects,
                     run=run, raw=raw, groups=groups,
                     base_dir=str(base_dir) if base_dir is not None else None, frames=frames)
-        if "bonds" in effects:
-            p = particles
-            scene.bonds = effects["bonds"].build(p.x, p.y, p.radius, p.group, p.bondable,
-                                                 thickness)
-            for gname, ptable in (raw.get("particles") or {}).items():
-                _apply_joints(scene, gname, ptable)
-        scene._validate_run(rt.get("n_steps"))
+        for eff in effects.values():
+            eff.setup_scene(scene)
+        if particles.n == 0:
+            raise SceneError("particles: the scene has no disks (every particle set is empty)")
+        with np.errstate(all="ignore"):
+            m = scene.mass
+            inv_i = 2.0 / (m * particles.radius**2)
+        bad = ~((m > 1e-100) & (m < 1e100) & np.isfinite(inv_i))
+        if bad.any():
+            k = int(np.argmax(bad))
+            gname = next((g for g, i in groups.items() if i == particles.group[k]), "?")
+            raise SceneError(
+                f"particles.{gname}: disk {k}'s mass rho pi R^2 T = {m[k]:.3g} kg (radius "
+                f"{particles.radius[k]:.3g} m, density {particles.density[k]:.3g} kg/m^3, "
+                f"thickness {thickness:.3g} m) or its moment of inertia is not a usable "
+                "number: valid masses (1e-100, 1e100) kg")
+        scene._validate_run(rt.get("n_steps"), _int("run.max_steps", rt["max_steps"], 1, 10**15))
         scene._check_overlaps()
+        check_rules(scene.run.stop, scene)
         return scene
 
-    def _validate_run(self, n_steps: Any) -> None:
+    def _validate_run(self, n_steps: Any, max_steps: int) -> None:
         dt = self.run.dt
         crit = self.dt_critical()
+        stable = self.dt_stable()
         if isinstance(dt, str):
             if dt != "auto":
                 raise SceneError(f"run.dt = {dt!r}: expected 'auto' or a time step in s")
@@ -224,17 +277,49 @@ class Scene:
                     "(no contact or terrain): give run.dt in s"
                 )
             self._dt = self.run.safety * crit
+            if self._dt > stable:
+                raise SceneError(
+                    f"run.safety = {self.run.safety:g} gives dt = {self._dt:.4g} s, above the "
+                    f"stable limit {stable:.4g} s: valid range (0, {stable / crit:.4g}]")
         else:
-            stable = 2.0 / math.pi * crit
             v = _num("run.dt", dt, Param("s", "", lo=0.0, lo_open=True))
             if v > stable:
                 raise SceneError(
-                    f"run.dt = {v:g} s is above the stable limit {stable:.4g} s "
-                    f"(2/pi x the shortest contact time {crit:.4g} s); valid range (0, {stable:.4g}]"
+                    f"run.dt = {v:g} s is above the stable limit of this scene's contacts: "
+                    f"valid range (0, {stable:.4g}] s (`python -m dem info` explains it)"
                 )
             self._dt = v
         if n_steps is not None:
-            self.run.duration = _int("run.n_steps", n_steps, 1) * self._dt
+            self.run.duration = _int("run.n_steps", n_steps, 1, max_steps) * self._dt
+        if self._dt > self.run.output_interval:
+            raise SceneError(
+                f"run.output_interval = {self.run.output_interval:g} s is shorter than the time "
+                f"step dt = {self._dt:.4g} s: valid range [{self._dt:.4g}, "
+                f"{self.run.duration:g}] s (or a smaller run.dt / stiffer contacts)")
+        # a run given as n_steps may be shorter than one interval (a test, a benchmark):
+        # its one sample is its end
+        if n_steps is None and self.run.output_interval > self.run.duration * (1 + 1e-9):
+            raise SceneError(
+                f"run.output_interval = {self.run.output_interval:g} s is longer than the run "
+                f"(run.duration = {self.run.duration:g} s): valid range [{self._dt:.4g}, "
+                f"{self.run.duration:g}] s")
+        p = self.particles
+        with np.errstate(over="ignore"):
+            reach = np.hypot(p.vx, p.vy) * self._dt / float(p.radius.min())
+        if reach.size and not reach.max() <= 0.5:  # a disk would jump through its contacts
+            k = int(np.argmax(reach))
+            gname = next((g for g, i in self.groups.items() if i == p.group[k]), "?")
+            vmax = 0.5 * float(p.radius.min()) / self._dt
+            raise SceneError(
+                f"particles.{gname}: disk {k}'s initial speed {math.hypot(p.vx[k], p.vy[k]):.4g}"
+                f" m/s moves it {reach[k]:.3g} x the smallest radius per step (dt = "
+                f"{self._dt:.4g} s): valid speeds [0, {vmax:.4g}] m/s")
+        steps = self.run.duration / self._dt
+        if steps > max_steps:
+            raise SceneError(
+                f"run.duration = {self.run.duration:g} s at dt = {self._dt:.4g} s is "
+                f"{steps:.3g} steps, above run.max_steps = {max_steps}: shorten the run or "
+                "raise run.max_steps (--set run__max_steps=N)")
         skin = self.run.skin
         rmax = float(self.particles.radius.max()) if self.n_particles else 0.0
         if isinstance(skin, str):
@@ -302,12 +387,73 @@ class Scene:
         """Shortest contact time over the declared effects (s); inf if none."""
         return min(self.dt_limits().values(), default=math.inf)
 
+    def dt_stable(self) -> float:
+        """Largest time step (s) for which the stepping is stable whatever the contacts.
+
+        The kick-drift-kick step of a damped spring (frequency ω, damping ratio ζ, the
+        dashpot fed the half-step velocity) is stable for ω dt ≤ 2 (√(1+ζ²) − ζ).  Each
+        disk i may touch at most z_i others (z_i = ⌊π / asin(r_min/(r_i+r_min))⌋, 6 for
+        equal disks), two terrain segments and its bonds; its highest frequency is
+        bounded (Gershgorin) by ω_i² ≤ Σ over those springs of k (1/m_i + 1/√(m_i m_j)),
+        the tangential spring with rolling counting 3 k_t.  The bound is the smallest
+        such dt over the disks, with the largest damping ratio of the scene; inf when
+        nothing limits the step.  A time step at this bound is stable (tests run at it);
+        the contact time :meth:`dt_critical` is what ``dt = "auto"`` scales.
+
+        Examples
+        --------
+        >>> import dem
+        >>> s = dem.load_scene("s1_kink", n_particles=20, n_steps=1)
+        >>> 0 < s.dt_stable() < 2 / math.pi * s.dt_critical()
+        True
+        """
+        from dem.laws import damping_ratio
+
+        p = self.particles
+        mob = p.mobile
+        if p.n == 0 or not mob.any():
+            return math.inf
+        m = self.mass
+        r = p.radius
+        mi, ri = m[mob], r[mob]
+        mmin = float(mi.min())
+        rmin = float(r.min())
+        w2 = np.zeros(mi.shape[0])
+        zeta = 0.0
+        fr = self.effects.get("friction")
+        if "contact" in self.effects and p.n > 1:
+            con = self.effects["contact"].values
+            kt = fr.values["stiffness_ratio"] * con["stiffness"] if fr is not None else 0.0
+            k = max(con["stiffness"], 3.0 * kt)
+            z = np.floor(math.pi / np.arcsin(rmin / (ri + rmin)) + 1e-9)
+            w2 += z * k * (1.0 / mi + 1.0 / np.sqrt(mi * mmin))
+            zeta = max(zeta, damping_ratio(con["restitution"]))
+            if fr is not None:
+                zeta = max(zeta, fr.values.get("damping_ratio", 0.0))
+        seg = self.segment_table()
+        if "terrain" in self.effects and seg.shape[0]:
+            kw = float(np.max(np.maximum(seg[:, SEG["kn"]], 3.0 * seg[:, SEG["kt"]])))
+            w2 += 2.0 * kw / mi
+            zeta = max(zeta, float(seg[:, SEG["zeta"]].max()))
+        bonds = self.bonds
+        if "bonds" in self.effects and bonds is not None and bonds.n:
+            wb = np.zeros(p.n)
+            lim = self.effects["bonds"].dt_limit(self)  # pi / omega of the stiffest bond
+            wmax2 = (math.pi / lim) ** 2 if math.isfinite(lim) else 0.0
+            np.add.at(wb, bonds.i, 1.0)
+            np.add.at(wb, bonds.j, 1.0)
+            w2 += 2.0 * wb[mob] * wmax2
+        w2max = float(w2.max())
+        if w2max <= 0.0:
+            return math.inf
+        return 2.0 / math.sqrt(w2max) * (math.sqrt(1.0 + zeta * zeta) - zeta)
+
     def effect_list(self) -> list[Effect]:
         """Declared effects in canonical order."""
         return list(self.effects.values())
 
     def segment_table(self) -> np.ndarray:
-        """Terrain segments as the kernel's table (columns :data:`dem.kernel.SEG_COLUMNS`)."""
+        """Terrain segments as the kernel's table (columns :data:`dem.tables.SEG_COLUMNS`)."""
         cached = getattr(self, "_seg", None)
         if cached is not None:
             return cached
@@ -377,9 +523,8 @@ class Scene:
         """
         payload = json.dumps(self.to_dict(), sort_keys=True, default=_json_default)
         h = hashlib.sha256(payload.encode())
-        shake = self.effects.get("base_shaking")
-        if shake is not None:
-            h.update(shake.table().tobytes())
+        for eff in self.effects.values():
+            h.update(eff.hash_inputs())
         return h.hexdigest()
 
     def info(self) -> str:
@@ -397,6 +542,10 @@ class Scene:
             lines.append(f"  contact time from {name}: {t:.4g} s")
         ratio = f"{self.dt / crit:.4g}" if math.isfinite(crit) else "n/a"
         lines.append(f"  dt = {self.dt:.4g} s, dt/t_c = {ratio}, steps = {self.n_steps}")
+        stable = self.dt_stable()
+        if math.isfinite(stable):
+            lines.append(f"  stable dt range (0, {stable:.4g}] s (every disk's densest contacts, "
+                         "damped)")
         lines.append(f"  cost estimate: {self.n_steps * max(self.n_particles, 1):.3g} particle-steps")
         return "\n".join(lines)
 
@@ -419,7 +568,7 @@ def _terrain(table: dict[str, Any] | None, base_dir: str | Path | None) -> list[
     mats = {k: table.pop(k) for k in ("slope", "arc", "floor") if isinstance(table.get(k), dict)}
     walls = table.pop("walls", [])
     if gen == "kink":
-        t = _take(table, {"generator": "kink", "slope_deg": ..., "slope_length": ...,
+        t = take_table(table, {"generator": "kink", "slope_deg": ..., "slope_length": ...,
                           "floor_length": ..., "arc_radius": 0.0, "arc_segments": 16}, "terrain")
         beta = _num("terrain.slope_deg", t["slope_deg"], Param("deg", "", lo=0.0, hi=90.0,
                                                                  lo_open=True))
@@ -431,19 +580,19 @@ def _terrain(table: dict[str, Any] | None, base_dir: str | Path | None) -> list[
             _int("terrain.arc_segments", t["arc_segments"], 1, 10000),
         )
     elif gen == "polyline":
-        t = _take(table, {"generator": "polyline", "points": None, "file": None,
+        t = take_table(table, {"generator": "polyline", "points": None, "file": None,
                           "tag": "floor"}, "terrain")
         pts = _points("terrain", t["points"], t["file"], base_dir)
         parts = [TerrainPart("profile", pts, _tag("terrain.tag", t["tag"]))]
     elif gen == "lammps_bench":
-        t = _take(table, {"generator": "lammps_bench", "n_particles": ...}, "terrain")
+        t = take_table(table, {"generator": "lammps_bench", "n_particles": ...}, "terrain")
         _x, _y, geo = lammps_bench_block(_int("terrain.n_particles", t["n_particles"], 10, 10**8))
         b = math.radians(geo["slope_deg"])
         parts = kink_terrain(geo["slope_deg"], -geo["x_left"] / math.cos(b), geo["x_right"])
         for name, xw in (("left_wall", geo["x_left"]), ("right_wall", geo["x_right"])):
             parts.append(TerrainPart(name, np.array([[xw, 0.0], [xw, geo["height"] + 10.0]])))
     elif gen == "none":
-        _take(table, {"generator": "none"}, "terrain")
+        take_table(table, {"generator": "none"}, "terrain")
     else:
         raise SceneError(
             f"terrain.generator = {gen!r}: valid generators: kink, polyline, lammps_bench, none"
@@ -455,7 +604,7 @@ def _terrain(table: dict[str, Any] | None, base_dir: str | Path | None) -> list[
         part.material = _material(f"terrain.{name}", mat)
     for k, w in enumerate(walls):
         where = f"terrain.walls[{k}]"
-        w = _take(w, {"name": f"wall{k}", "points": ..., "tag": "other", "stiffness": None,
+        w = take_table(w, {"name": f"wall{k}", "points": ..., "tag": "other", "stiffness": None,
                       "restitution": None, "friction": None}, where)
         mat = {m: w[m] for m in ("stiffness", "restitution", "friction") if w[m] is not None}
         parts.append(TerrainPart(str(w["name"]), _points(where, w["points"], None, base_dir),
@@ -495,7 +644,10 @@ def _points(where: str, points: Any, file: Any, base_dir: str | Path | None) -> 
         except ValueError as err:
             raise SceneError(f"{where}.file = {str(file)!r}: not a two-column x,z file ({err})") from None
     elif points is not None:
-        pts = np.asarray(points, dtype=float)
+        try:
+            pts = np.asarray(points, dtype=float)
+        except (TypeError, ValueError):
+            raise SceneError(f"{where}.points = {points!r}: expected [[x, z], ...] in m") from None
     else:
         raise SceneError(f"{where}: give 'points' ([[x, z], ...] in m) or 'file'")
     if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
@@ -541,7 +693,8 @@ def _place_block(where: str, t: dict[str, Any], u: np.ndarray, v: np.ndarray, r:
         b = math.radians(beta)
         if t.get("release_height") is not None:
             hr = _num(f"{where}.release_height", t["release_height"], Param("m", "", lo=0.0))
-            g = float(((raw.get("effects") or {}).get("gravity") or {}).get("g", 9.81))
+            g = float(((raw.get("effects") or {}).get("gravity") or {}).get(
+                "g", REGISTRY["gravity"].params["g"].default))
             drop = hr - s0 * math.sin(b)
             if drop < 0:
                 raise SceneError(
@@ -573,26 +726,37 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
     gen = table.get("generator")
     dens = Param("kg/m^3", "", lo=0.0, lo_open=True)
     if gen == "list":
-        t = _take(table, {"generator": "list", "x": ..., "y": ..., "radius": ..., "vx": 0.0,
+        t = take_table(table, {"generator": "list", "x": ..., "y": ..., "radius": ..., "vx": 0.0,
                           "vy": 0.0, "omega": 0.0, "density": ..., "mobile": True,
                           "bonded": True}, where)
-        x = np.atleast_1d(np.asarray(t["x"], dtype=float))
+        try:
+            x = np.atleast_1d(np.asarray(t["x"], dtype=float))
+        except (TypeError, ValueError):
+            raise SceneError(f"{where}.x = {t['x']!r}: expected a list of numbers (m)") from None
+        if x.ndim != 1 or x.shape[0] == 0:
+            raise SceneError(f"{where}.x: expected a non-empty list of numbers (m)")
         n = x.shape[0]
 
         def col(k: str, p: Param | None = None) -> np.ndarray:
-            a = np.broadcast_to(np.asarray(t[k], dtype=float), (n,)).copy()
+            try:
+                a = np.broadcast_to(np.asarray(t[k], dtype=float), (n,)).copy()
+            except (TypeError, ValueError):
+                raise SceneError(f"{where}.{k} = {t[k]!r}: expected a number or a list of "
+                                 f"{n} numbers") from None
             if not np.all(np.isfinite(a)):
-                raise SceneError(f"{where}.{k}: non-finite value")
+                raise SceneError(f"{where}.{k} = {t[k]!r}: non-finite value; valid: finite "
+                                 "numbers")
             if p is not None:
                 for v in a:
                     p.check(f"{where}.{k}", float(v))
             return a
 
+        x = col("x")
         y, r = col("y"), col("radius", POS)
         vx, vy, w, rho = col("vx"), col("vy"), col("omega"), col("density", dens)
         mobile = np.broadcast_to(np.asarray(t["mobile"], dtype=bool), (n,)).copy()
     elif gen == "hex_block":
-        t = _take(table, {"generator": "hex_block", "n_particles": ..., "radius": ...,
+        t = take_table(table, {"generator": "hex_block", "n_particles": ..., "radius": ...,
                           "polydispersity": 0.0, "density": ..., "aspect": 2.0, "on": "slope",
                           "front_distance": None, "drop_height": None, "gap": 0.0,
                           "speed": 0.0, "origin": None, "angle_deg": 0.0, "bonded": True}, where)
@@ -610,12 +774,13 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
     elif gen == "bonded_block":
         from dem.packing import dense_block
 
-        t = _take(table, {"generator": "bonded_block", "length": ..., "height": ...,
+        t = take_table(table, {"generator": "bonded_block", "length": ..., "height": ...,
                           "r_min": ..., "r_max": ..., "density": ..., "method": "tangency",
                           "on": "slope", "front_distance": None, "drop_height": None,
                           "release_height": None, "gap": 0.0, "speed": 0.0, "origin": None,
                           "angle_deg": 0.0, "bonded": True, "joints": None,
-                          "joint_spacing": None, "joint_family": None}, where)
+                          "joint_spacing": None, "joint_family": None,
+                          "joint_construction": None, "joint_gouge_porosity": None}, where)
         length = _num(f"{where}.length", t["length"], POS)
         height = _num(f"{where}.height", t["height"], POS)
         rmin = _num(f"{where}.r_min", t["r_min"], POS)
@@ -627,6 +792,16 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         except ValueError as err:
             raise SceneError(f"{where}: {err}") from None
         u, v, r = pk.u, pk.v, pk.r
+        gouge = None
+        if t["joint_gouge_porosity"] is not None:  # loose gouge in the joint bands
+            from dem.joint_bands import gouge_from_table
+
+            try:
+                gouge = gouge_from_table(t, u, v, r, length, height,
+                                         int(raw.get("run", {}).get("seed", 1)))
+            except ValueError as err:
+                raise SceneError(f"{where}: {err}") from None
+            r = gouge.radius
         x, y, vx, vy = _place_block(where, t, u, v, r, raw, terrain)
         n = len(x)
         w = np.zeros(n)
@@ -634,8 +809,10 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         mobile = np.ones(n, bool)
         frames[gname] = {"u": u, "v": v, "length": length, "height": height,
                          "porosity": pk.porosity}
+        if gouge is not None:
+            frames[gname]["gouge"] = gouge.summary()
     elif gen == "burst":
-        t = _take(table, {"generator": "burst", "n_particles": ..., "radius": ...,
+        t = take_table(table, {"generator": "burst", "n_particles": ..., "radius": ...,
                           "density": ..., "ejection_speed": ..., "mass_speed": 0.0,
                           "directions": "even", "placement": "corner"}, where)
         n = _int(f"{where}.n_particles", t["n_particles"], 1, 10**8)
@@ -655,7 +832,7 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
         rho = np.full(n, _num(f"{where}.density", t["density"], dens))
         mobile = np.ones(n, bool)
     elif gen == "lammps_bench":
-        t = _take(table, {"generator": "lammps_bench", "n_particles": ...,
+        t = take_table(table, {"generator": "lammps_bench", "n_particles": ...,
                           "density": 4.0 / math.pi}, where)
         n_t = _int(f"{where}.n_particles", t["n_particles"], 10, 10**8)
         x, y, _geo = lammps_bench_block(n_t)
@@ -677,71 +854,6 @@ def _particles(gname: str, table: dict[str, Any], gid: int, terrain: list[Terrai
                      omega=np.asarray(w, float), density=np.asarray(rho, float),
                      mobile=np.asarray(mobile, bool), group=np.full(len(x), gid, np.int64),
                      bondable=np.full(len(x), bonded, bool))
-
-
-def _apply_joints(scene: Scene, gname: str, ptable: dict[str, Any]) -> None:
-    """Cut or weaken the bonds of particle set ``gname`` along its declared joints.
-
-    ``joints`` is a named pattern — ``"zhao2018:T1"`` … ``"zhao2018:TJ6"`` (SCENES.md S3;
-    ``joint_spacing`` sets the spacing of the TJ sets) or ``"lin2022:T1"`` … ``"T6"`` (S4)
-    — or a list of tables ``{point = [u, v], dip = "65W", width = 3e-3, strength = 1e6}``
-    in the block frame (u along the length from the front, v up from the base; dip from
-    the block normal, E/W toward the front/rear; no strength = debonded; see
-    :mod:`dem.joints`).  Debonded bonds start broken (initial damage); weakened ones get
-    the joint's tensile strength and cohesion.  TJ phases use their own random stream
-    (seed, 1), so declaring joints does not change the packing.
-    """
-    spec = ptable.get("joints")
-    if spec is None:
-        return
-    where = f"particles.{gname}.joints"
-    from dem.effects.bonds import BP
-    from dem.joints import Joint, apply_joints, lin2022_joints, zhao2018_joints
-
-    frame = scene.frames.get(gname)
-    if frame is None:
-        raise SceneError(f"{where}: joints need a bonded_block particle set")
-    length, height = frame["length"], frame["height"]
-    try:
-        if isinstance(spec, str):
-            family, _, config = spec.partition(":")
-            if not config and ptable.get("joint_family"):
-                family, config = str(ptable["joint_family"]), spec
-            if family == "zhao2018":
-                rng = np.random.default_rng([scene.run.seed, 1])
-                joints = zhao2018_joints(config, length, height, rng=rng,
-                                         spacing=ptable.get("joint_spacing"))
-            elif family == "lin2022":
-                joints = lin2022_joints(config, length, height)
-            else:
-                raise ValueError(f"{spec!r}: valid patterns zhao2018:T1..T6, zhao2018:TJ1..TJ6, "
-                                 "lin2022:T1..T6, or a list of joint tables")
-        else:
-            joints = []
-            for k, jt in enumerate(spec):
-                jt = _take(jt, {"point": ..., "dip": ..., "width": 3e-3, "strength": None,
-                                "cohesion": None, "length": None}, f"{where}[{k}]")
-                base = Joint.from_notation(str(jt["dip"]), tuple(float(c) for c in jt["point"]))
-                joints.append(Joint(base.point, base.dip_deg, base.dip_dir, float(jt["width"]),
-                                    jt["strength"], jt["cohesion"], jt["length"]))
-    except ValueError as err:
-        raise SceneError(f"{where} = {spec!r}: {err}") from None
-    gid = scene.groups[gname]
-    members = np.flatnonzero(scene.particles.group == gid)
-    b = scene.bonds
-    sel = np.flatnonzero(np.isin(b.i, members) & np.isin(b.j, members))
-    li = np.searchsorted(members, b.i[sel])
-    lj = np.searchsorted(members, b.j[sel])
-    res = apply_joints(frame["u"], frame["v"], li, lj, joints, r=scene.particles.radius[members])
-    b.broken0[sel] |= res.debonded
-    st = ~np.isnan(res.strength_override)
-    b.prm[sel[st], BP["sigma_t"]] = res.strength_override[st]
-    co = ~np.isnan(res.cohesion_override)
-    b.prm[sel[co], BP["cohesion"]] = res.cohesion_override[co]
-    frame["joints"] = {"pattern": spec if isinstance(spec, str) else "custom",
-                       "n_joints": len(joints), "n_pieces": int(res.n_pieces),
-                       "n_fragments": int(res.n_fragments),
-                       "initial_damage": float(res.initial_damage)}
 
 
 # -------------------------------------------------------------------- named scenes
@@ -773,6 +885,97 @@ def _set_path(table: dict[str, Any], path: str, value: Any) -> None:
         cur[int(keys[-1])] = value
     else:
         cur[keys[-1]] = value
+
+
+def _drop_other_length(table: dict[str, Any], path: str) -> None:
+    """An override of ``run.duration`` or ``run.n_steps`` replaces the other one."""
+    keys = path.split(".")
+    run = table.get("run")
+    if len(keys) == 2 and keys[0] == "run" and keys[1] in RUN_LENGTH_KEYS and isinstance(run, dict):
+        for other in RUN_LENGTH_KEYS:
+            if other != keys[1]:
+                run.pop(other, None)
+
+
+def override_aliases(table: dict[str, Any]) -> dict[str, str | list[str]]:
+    """The shortcuts :func:`load_scene` accepts for a scene table: its ``[overrides]``
+    (name → key path or list of paths) and ``duration``, ``dt``, ``seed``, ``n_steps``.
+
+    Examples
+    --------
+    >>> override_aliases({"overrides": {"slope_deg": "terrain.slope_deg"}})["slope_deg"]
+    'terrain.slope_deg'
+    """
+    declared = table.get("overrides") or {}
+    if not isinstance(declared, dict):
+        raise SceneError(f"overrides = {declared!r}: expected a table of name = key path")
+    for name, paths in declared.items():
+        if not (isinstance(paths, str) or (isinstance(paths, list) and paths
+                                           and all(isinstance(q, str) for q in paths))):
+            raise SceneError(f"overrides.{name} = {paths!r}: expected a key path such as "
+                             "'terrain.slope_deg' or a list of them")
+    aliases = dict(declared)
+    aliases.setdefault("duration", "run.duration")
+    aliases.setdefault("dt", "run.dt")
+    aliases.setdefault("seed", "run.seed")
+    aliases.setdefault("n_steps", "run.n_steps")
+    return aliases
+
+
+_NOT_SET = object()
+
+
+def _get_path(table: Any, path: str) -> Any:
+    cur = table
+    for k in path.split("."):
+        if isinstance(cur, list) and k.isdigit() and int(k) < len(cur):
+            cur = cur[int(k)]
+        elif isinstance(cur, dict) and k in cur:
+            cur = cur[k]
+        else:
+            return _NOT_SET
+    return cur
+
+
+def scene_value(table: dict[str, Any], name: str) -> Any:
+    """The value of a scene parameter, named as :func:`load_scene` overrides name it.
+
+    ``name`` is a shortcut of the scene (:func:`override_aliases`; a shortcut that sets
+    several keys gives the first one's value) or a key path with dots or double
+    underscores (``effects__friction__mu``).  A key the table leaves out gives its
+    declared default (an effect parameter's :class:`~dem.effects.base.Param` default,
+    a ``[run]`` default); ``run.dt = "auto"`` stays ``"auto"`` (the step a run used is in
+    its ``meta["dt"]``).  Raises :class:`KeyError` naming the valid shortcuts otherwise.
+
+    Examples
+    --------
+    >>> t = {"overrides": {"slope_deg": "terrain.slope_deg"},
+    ...      "terrain": {"slope_deg": 60.0}, "effects": {"friction": {}}}
+    >>> scene_value(t, "slope_deg"), scene_value(t, "effects__friction__stiffness_ratio")
+    (60.0, 0.2857142857142857)
+    """
+    aliases = override_aliases(table)
+    if name in aliases:
+        paths = aliases[name]
+        path = paths if isinstance(paths, str) else paths[0]
+    elif "__" in name or "." in name:
+        path = name.replace("__", ".")
+    else:
+        raise KeyError(f"{name!r} is not a parameter shortcut of this scene; valid: "
+                       f"{', '.join(sorted(aliases))} (or a key path such as "
+                       "effects__friction__mu)")
+    val = _get_path(table, path)
+    if val is not _NOT_SET:
+        return val
+    keys = path.split(".")
+    if (len(keys) == 3 and keys[0] == "effects" and keys[1] in REGISTRY
+            and keys[1] in (table.get("effects") or {})):
+        p = REGISTRY[keys[1]].params.get(keys[2])
+        if p is not None and p.default is not None:
+            return p.default
+    if len(keys) == 2 and keys[0] == "run" and RUN_KEYS.get(keys[1], ...) not in (..., None):
+        return RUN_KEYS[keys[1]]
+    raise KeyError(f"{name!r}: the scene has no {path!r} and it has no default")
 
 
 def load_scene(path_or_name: str | Path | dict[str, Any], **overrides: Any) -> Scene:
@@ -814,18 +1017,19 @@ def load_scene(path_or_name: str | Path | dict[str, Any], **overrides: Any) -> S
             table = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
             raise SceneError(f"scene {str(path_or_name)!r}: invalid TOML: {err}") from None
-    aliases = dict(table.get("overrides") or {})
-    aliases.setdefault("duration", "run.duration")
-    aliases.setdefault("dt", "run.dt")
-    aliases.setdefault("seed", "run.seed")
-    aliases.setdefault("n_steps", "run.n_steps")
+    aliases = override_aliases(table)
     for key, value in overrides.items():
         if key in aliases:
             paths = aliases[key]
-            for path in [paths] if isinstance(paths, str) else paths:
-                _set_path(table, path, value)
+            paths = [paths] if isinstance(paths, str) else paths
         elif "__" in key:
-            _set_path(table, key.replace("__", "."), value)
+            paths = [key.replace("__", ".")]
+        else:
+            paths = None
+        if paths is not None:
+            for path in paths:
+                _drop_other_length(table, path)
+                _set_path(table, path, value)
         else:
             raise SceneError(
                 f"override {key}={value!r} is not known for this scene; valid overrides: "

@@ -1,7 +1,7 @@
 """Spin barriers for the team kernel (``dem.kernel``, ``advance_team``).
 
 A Numba ``prange`` region costs about 1.4–2.2 µs to start and join on two threads
-(``benchmarks/bench_sync.py`` on this project's 2-vCPU Xeon, ``docs/scaling.md``); the
+(on a 2-vCPU Xeon, ``docs/performance.md``); the
 parallel kernel needs two per step, a large share of a ~25 µs step at N ≈ 1e3. The team
 kernel instead opens *one* region in which each thread runs many steps of its chunk,
 meeting the others at a spin barrier (~0.3 µs) where the parallel kernel would end a
@@ -17,9 +17,8 @@ barriers so far, ``bar[GENERATION]`` the barriers completed, ``bar[ARRIVED]`` th
 that have arrived in the region (:func:`rendezvous`, ``-1`` once abandoned). With the
 arrivals and the generation on one line, the last thread to arrive had to take that line
 back from the threads polling it for each of its writes. Apart, and with the arrivals
-counted on instead of reset, a barrier costs 0.23–0.26 µs instead of 0.31–0.38
-(``benchmarks/bench_sync.py``). In the team kernel's whole step the gain is within the
-host's scatter (``benchmarks/bench_team_changes.py``, ``docs/scaling.md``, session 8).
+counted on instead of reset, a barrier costs 0.23–0.26 µs instead of 0.31–0.38. In the
+team kernel's whole step the gain is within the host's scatter (``docs/performance.md``).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """S1 (De Blasio & Crosta 2015 granular kink) at several slope angles.
 
 Runs ``s1_kink`` at β = 45°, 60°, 70°, 80°, 90° (and optional seeds), prints a table of
-the momentum boost (Zhao 2017 measure, MODEL.md §7), the impact time, the largest
+the momentum boost (Zhao 2017 measure, docs/model.md#momentum-boost-dem), the impact time, the largest
 stress proxy and where it occurred relative to the kink, and saves the table (CSV),
 the momentum histories (NPZ) and a plot (PNG) into the output folder.
 

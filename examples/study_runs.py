@@ -24,16 +24,17 @@ wall time, the thread count and the git commit of the code that ran it).  ``tabl
 Observables (SI; fractions are of E_0 = the block's kinetic + potential energy above the
 floor at release, as in :meth:`dem.observe.Result.energy_balance`):
 
-* all: boost Δp_h/p_h0 (MODEL.md §7), final damage ratio, fragments of ≥ 10 disks, mass-
-  weighted Weibull fit of their nominal sizes (d_c, ν, R²), E_frag/E_0, E_diss/E_0, runouts
-  L_s, L95, L_c and H/L, the largest energy-balance residual;
+* all: boost Δp_h/p_h0 (docs/model.md#momentum-boost-dem), final damage ratio, fragments of ≥ 10
+  disks, mass-weighted Weibull fit of their nominal sizes (d_c, ν, R²), E_frag/E_0, E_diss/E_0,
+  runouts L_s, L95, L_c and H/L, the largest energy-balance residual;
 * S3 also: the force-front speed inside the block after impact and the per-layer damage;
 * S4 also: front / rear sub-block velocity and kinetic-energy changes across the arc, at the
-  interpolated moment the front sub-block leaves it (``validation.cases.lin2022_s4_dem``;
-  the first-snapshot values are kept as ``sub_blocks_snapshot``).
+  interpolated moment the front sub-block leaves it
+  (``dem.observables.sub_blocks.transition_changes``; the first-snapshot values are kept as
+  ``sub_blocks_snapshot``).
 
 S2 rows stand next to Zhao et al. 2017's (3D) values from ``validation/reference``; S3 and S4
-results are reported without published values (SCENES.md: withheld on purpose).
+results are reported without published values (docs/scenes.md: withheld on purpose).
 """
 
 from __future__ import annotations
@@ -102,8 +103,8 @@ def family_observables(family: str, result: Any, value: str) -> dict[str, Any]:
         out.update(front_speed=o["front_speed"], front_speed_ci=list(o["front_speed_ci"]),
                    damage_layers=o["damage_layers"], boost_fragments=o["boost_fragments"])
     elif family == "s4":
-        from validation.cases.lin2022_s4_dem import observe
-        o = observe(result, value)
+        from dem.observables.sub_blocks import transition_changes
+        o = transition_changes(result)
         out["sub_blocks"] = {str(g): {k: float(v) for k, v in ch.as_dict().items()}
                              for g, ch in o["changes"].items()}
         out["sub_blocks_snapshot"] = {str(g): {k: float(v) for k, v in ch.as_dict().items()}
@@ -118,7 +119,7 @@ def record(folder: Path, family: str, result: Any, value: str, **meta: Any) -> d
     """Write ``folder/observables.json``: the family's observables of ``result``, its scene,
     value and step count, and ``meta`` (threads, wall time, commit, …); returns it."""
     obs = family_observables(family, result, value)
-    obs.update(scene=str(result.scene["scene"]["name"]), value=value,
+    obs.update(scene=str(result.param("scene__name")), value=value,
                steps=int(result.meta.get("steps", 0)), **meta)
     (folder / "observables.json").write_text(json.dumps(obs, indent=1, default=float))
     return obs
@@ -276,19 +277,17 @@ def table_rows(family: str, out: Path, tier: str = "study") -> list[dict[str, st
 
 @functools.cache
 def p_wave_of_packing(scene_name: str) -> float:
-    """P-wave speed (m/s) of the S3 block's bonded packing, Zhao et al. 2018 Eqs. 2-3, with
-    the inputs of the validation case (bond modulus, Poisson ratio, grain density) and the
-    2D packing's own porosity.
+    """P-wave speed (m/s) of the S3 block's bonded packing, Zhao et al. 2018 Eqs. 2-3
+    (:func:`dem.observables.force_front.packing_p_wave_speed`: the scene's bond modulus and
+    grain density, the 2D packing's own porosity).
 
     One value per scene: the packing is generated before the configuration's joints are
     cut (``dem.scene``, generator ``bonded_block``), so every configuration has the same
     disks and porosity; the scene is loaded once instead of once per table row."""
-    import boost
     import dem
-    from validation.cases.zhao2018_s3_dem import E_B, NU, RHO
+    from dem.observables.force_front import packing_p_wave_speed
 
-    scene = dem.load_scene(scene_name)
-    return float(boost.p_wave_speed(E_B, NU, scene.frames["block"]["porosity"], RHO))
+    return packing_p_wave_speed(dem.load_scene(scene_name))
 
 
 def _order(value: float, reference: float) -> str:

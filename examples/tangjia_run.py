@@ -35,8 +35,10 @@ from typing import Any
 import numpy as np
 
 import dem
-from dem.granular import solid_fraction_field
-from validation.cases.tangjia_s5 import energy_partition, fragmentation_sites, snapshot_observables
+from dem.observables.energy import energy_partition
+from dem.observables.fragmentation_sites import fragmentation_sites
+from dem.observables.granular import solid_fraction_field
+from dem.observables.snapshot import snapshot_observables
 
 SERIES = ("t", "damage", "fragmentation_energy", "w_ext", "kinetic", "potential", "elastic",
           "dissipated_friction", "dissipated_damping")

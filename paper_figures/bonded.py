@@ -1,8 +1,8 @@
 """Helpers of the bonded-DEM figures (issue 4): runs, fragments, block frame, impact measures.
 
 Everything here reads a :class:`dem.Result` (series, snapshots with ``bond_broken``,
-``bonds``) and the pure functions of ``dem.clusters`` and ``dem.analysis``.  When the scene
-or the modules are missing the figures raise :class:`~paper_figures.core.FigureUnavailable`.
+``bonds``) and the pure functions of :mod:`dem.observables`.  When the scene or the modules
+are missing the figures raise :class:`~paper_figures.core.FigureUnavailable`.
 
 Examples
 --------
@@ -23,11 +23,12 @@ from paper_figures.core import RunLog, require_module, slope_of, total_mass
 from paper_figures.dem_data import normalise, scene_runs
 
 __all__ = ["bonded_runs", "final_fragments", "initial_frame", "impact_strain_rate_of",
-           "damage_of", "CLUSTER_API", "ANALYSIS_API"]
+           "damage_of", "OBSERVABLES_API"]
 
-CLUSTER_API = ("snapshot_fragments", "size_distribution", "fit_size_distribution")
-ANALYSIS_API = ("damage_ratio", "block_frame", "damage_by_subdomain", "impact_strain_rate",
-                "velocity_change")
+#: the functions of :mod:`dem.observables` the bonded figures use
+OBSERVABLES_API = ("snapshot_fragments", "size_distribution", "fit_size_distribution",
+                   "damage_ratio", "block_frame", "damage_by_subdomain", "impact_strain_rate",
+                   "velocity_change")
 
 
 def bonded_runs(scene: str, specs: list[Any], tier: str, cache: Path | None, data: Any,
@@ -46,15 +47,14 @@ def bonded_runs(scene: str, specs: list[Any], tier: str, cache: Path | None, dat
         from paper_figures.core import require_scene
 
         require_scene(scene)
-    require_module("dem.clusters", CLUSTER_API)
-    require_module("dem.analysis", ANALYSIS_API)
+    require_module("dem.observables", OBSERVABLES_API)
     runs = scene_runs(scene, specs, inj, cache, log, tier=tier, required=True)
     assert runs is not None
     return runs
 
 
 def final_fragments(result: Any, snapshot: int = -1) -> Any:
-    """``dem.clusters.FragmentTable`` of one snapshot (default the last).
+    """``dem.observables.FragmentTable`` of one snapshot (default the last).
 
     Examples
     --------
@@ -63,13 +63,13 @@ def final_fragments(result: Any, snapshot: int = -1) -> Any:
     >>> t.labels.shape
     (30,)
     """
-    from dem.clusters import snapshot_fragments
+    from dem.observables import snapshot_fragments
 
     return snapshot_fragments(result.snapshots[snapshot], result.bonds)
 
 
 def initial_frame(result: Any) -> Any:
-    """``dem.analysis.block_frame`` of the first snapshot (u from the front, v from the base).
+    """``dem.observables.block_frame`` of the first snapshot (u from the front, v from the base).
 
     Examples
     --------
@@ -78,7 +78,7 @@ def initial_frame(result: Any) -> Any:
     >>> f.length > f.height > 0
     True
     """
-    from dem.analysis import block_frame
+    from dem.observables import block_frame
 
     s = result.snapshots[0]
     return block_frame(s["x"], s["y"], slope_of(result, 0.0), s["radius"])
@@ -86,7 +86,7 @@ def initial_frame(result: Any) -> Any:
 
 def impact_strain_rate_of(result: Any) -> float:
     """v_v/l (1/s): vertical speed of the mass centre at the first floor contact over the
-    initial block length along the slope (``dem.analysis.impact_strain_rate``).
+    initial block length along the slope (``dem.observables.impact_strain_rate``).
 
     Examples
     --------
@@ -94,7 +94,7 @@ def impact_strain_rate_of(result: Any) -> float:
     >>> impact_strain_rate_of(kink_result(70.0, n=12, bonded=True)) > 0
     True
     """
-    from dem.analysis import impact_strain_rate
+    from dem.observables import impact_strain_rate
 
     ev = result.first_floor_contact()
     v_v = float(ev["py"]) / total_mass(result)
@@ -102,7 +102,7 @@ def impact_strain_rate_of(result: Any) -> float:
 
 
 def damage_of(result: Any, snapshot: int = -1) -> float:
-    """Damage ratio D (broken / initial bonds) of one snapshot (``dem.analysis.damage_ratio``).
+    """Damage ratio D (broken / initial bonds) of one snapshot (``dem.observables.damage_ratio``).
 
     Examples
     --------
@@ -110,6 +110,6 @@ def damage_of(result: Any, snapshot: int = -1) -> float:
     >>> 0 <= damage_of(kink_result(70.0, n=12, bonded=True)) <= 1
     True
     """
-    from dem.analysis import damage_ratio
+    from dem.observables import damage_ratio
 
     return float(damage_ratio(np.asarray(result.snapshots[snapshot]["bond_broken"], bool)))

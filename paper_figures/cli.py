@@ -4,7 +4,7 @@ Usage::
 
     python -m paper_figures [--out DIR] [--tier fast|full] [--study DIR] [--cache DIR] [--list] [NAME ...]
 
-A figure that needs something missing (a scene of issue 4, pillow) is reported as
+A figure that needs something missing (a scene, pillow) is reported as
 ``skipped: <reason>``; a figure that fails is reported as ``FAILED`` with the error and makes
 the exit status 1.  The summary lists the time per figure.
 
@@ -18,12 +18,15 @@ boost_vs_slope ...
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
+from dem.cli_args import add_version
+from dem.cli_errors import UsageError, guarded
 from paper_figures import FIGURES, make
 from paper_figures.core import DEFAULT_CACHE, FigureUnavailable
 
@@ -41,6 +44,7 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m paper_figures",
         description="Regenerate the rockboost paper figures (PNG + PDF + caption per figure).")
+    add_version(p)
     p.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default: all)")
     p.add_argument("--out", default="figures_out", help="output folder (default figures_out/)")
     p.add_argument("--tier", choices=("fast", "full"), default="fast",
@@ -70,6 +74,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     p = parser()
     args = p.parse_args(list(sys.argv[1:] if argv is None else argv))
+    return guarded(p.prog, lambda: _main(p, args))
+
+
+def _main(p: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    from dem.io import OutputError, check_out_dir
+
     if args.list:
         width = max(len(n) for n in FIGURES)
         for n, what in FIGURES.items():
@@ -88,7 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"{p.prog}: error: --study {args.study} reads study-size runs: use it with "
                   "--tier full", file=sys.stderr)
             return 2
-        from paper_figures.dem_data import use_study_folder
+        from paper_figures.study_folder import use_study_folder
 
         try:
             use_study_folder(args.study)
@@ -97,6 +107,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
     out = Path(args.out)
     cache = Path(args.cache)
+    for flag, folder in (("--out", out), ("--cache", cache)):
+        try:  # before any figure is made
+            check_out_dir(folder)
+        except OutputError as err:
+            raise UsageError(str(err).replace("--out", flag, 1)) from None
     print(f"paper_figures: {len(chosen)} figure(s) -> {out}/ (tier {args.tier}, cache {cache})",
           flush=True)
     rows: list[tuple[str, str, float, str]] = []
@@ -110,8 +125,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         except FigureUnavailable as exc:
             status, note = "skipped", str(exc)
         except Exception as exc:  # report, go on with the others
-            status, note = "FAILED", f"{type(exc).__name__}: {exc}"
-            traceback.print_exc(file=sys.stderr)
+            status, note = "FAILED", f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+            if os.environ.get("ROCKBOOST_TRACEBACK"):
+                traceback.print_exc(file=sys.stderr)
         dt = time.perf_counter() - t0
         rows.append((name, status, dt, note))
         shown = f"skipped: {note}" if status == "skipped" else f"{status}: {note}"
@@ -127,7 +143,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     n_fail = sum(r[1] == "FAILED" for r in rows)
     print(f"  {'total':<{width}}  {n_made} made, {n_skip} skipped, {n_fail} failed in {total:.1f} s")
     if args.study is not None:
-        from paper_figures.dem_data import use_study_folder
+        from paper_figures.study_folder import use_study_folder
 
         use_study_folder(None)
     return 1 if n_fail else 0

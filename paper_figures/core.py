@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from paper_figures.study_folder import STUDY_FOLDER
+
 __all__ = [
     "DEFAULT_CACHE",
     "TIERS",
@@ -37,7 +39,6 @@ __all__ = [
     "require_scene",
     "require_module",
     "load_runs",
-    "scene_param",
     "slope_of",
     "gravity_of",
     "total_mass",
@@ -277,43 +278,16 @@ def load_runs(specs: Sequence[Any], cache: Path | str | None, log: RunLog | None
     return out
 
 
-def _find(tree: Any, key: str) -> Any:
-    from validation.cases._dem import find_key
-
-    return find_key(tree, key)
-
-
-def scene_param(result: Any, keys: Sequence[str], default: Any = None) -> Any:
-    """First of ``keys`` found anywhere in ``result.scene`` (the scene table), else ``default``.
-
-    Examples
-    --------
-    >>> class R:
-    ...     scene = {"particles": {"mass": {"drop_height": 40.0}}}
-    >>> scene_param(R(), ["height", "drop_height"])
-    40.0
-    >>> scene_param(R(), ["nothing"], 1.0)
-    1.0
-    """
-    for k in keys:
-        try:
-            return _find(getattr(result, "scene", {}) or {}, k)
-        except KeyError:
-            continue
-    return default
-
-
 def slope_of(result: Any, default: float = math.nan) -> float:
-    """Slope angle β (deg) of a run's scene.
+    """Slope angle β (deg) of a run's kink terrain (``default`` for any other terrain).
 
     Examples
     --------
-    >>> class R:
-    ...     scene = {"terrain": {"slope_deg": 60.0}}
-    >>> slope_of(R())
+    >>> from paper_figures.synthetic import kink_result
+    >>> slope_of(kink_result(60.0, n=3))
     60.0
     """
-    return float(scene_param(result, ["slope_deg"], default))
+    return float(result.param("terrain__slope_deg", default))
 
 
 def gravity_of(result: Any) -> float:
@@ -321,12 +295,11 @@ def gravity_of(result: Any) -> float:
 
     Examples
     --------
-    >>> class R:
-    ...     scene = {"effects": {"gravity": {"g": 1962.0}}}
-    >>> gravity_of(R())
+    >>> from paper_figures.synthetic import kink_result
+    >>> gravity_of(kink_result(60.0, n=3, gravity=1962.0))
     1962.0
     """
-    return float(scene_param(result, ["g"], 9.81))
+    return float(result.param("effects__gravity__g", 9.81))
 
 
 def total_mass(result: Any) -> float:
@@ -350,8 +323,6 @@ def command_line(name: str, tier: str, cache: Path | str | None, out_dir: Path |
     >>> command_line("deposits", "fast", None, "figures_out")
     'python -m paper_figures --out figures_out --tier fast --cache validation_out/.rockboost_cache deposits'
     """
-    from paper_figures.dem_data import STUDY_FOLDER
-
     c = Path(cache) if cache is not None else DEFAULT_CACHE
     study = ["--study", str(STUDY_FOLDER[0])] if tier == "full" and STUDY_FOLDER else []
     return " ".join(shlex.quote(a) for a in

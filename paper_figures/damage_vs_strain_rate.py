@@ -2,8 +2,8 @@
 
 Needs scene ``s2_zhao2017`` (issue 4).  Per slope angle: impact strain rate v_v/l (vertical
 speed of the mass centre at the first floor contact over the initial block length along the
-slope, ``dem.analysis.impact_strain_rate``), final damage ratio D
-(``dem.analysis.damage_ratio``), number of fragments (≥ 10 bonded disks) and their mean
+slope, ``dem.observables.impact_strain_rate``), final damage ratio D
+(``dem.observables.damage_ratio``), number of fragments (≥ 10 bonded disks) and their mean
 nominal size.  Zhao et al.'s reported damage ratios at 40° and 90° are plotted at their strain
 rates sqrt(2gH) sin β / l (H = 0.425 m, g = 1962 m/s², l = 0.095 m).
 
@@ -32,7 +32,7 @@ from paper_figures.dem_data import S2, key_label, ordered, s2_specs
 from validation.reference import ref
 
 NAME = "damage_vs_strain_rate"
-ZHAO_H, ZHAO_G, ZHAO_L = 0.425, 1962.0, 0.095  # m, m/s^2, m (SCENES.md S2)
+ZHAO_H, ZHAO_G, ZHAO_L = 0.425, 1962.0, 0.095  # m, m/s^2, m (docs/scenes.md#s2-zhao2017)
 
 
 def zhao_points() -> list[tuple[float, float, float]]:

@@ -1,6 +1,6 @@
 """Which DEM runs the figures use, and how they are fetched (cache first) or injected.
 
-S1 figures use exactly the runs of the validation case ``dem_s1_kink`` (so the main job's
+S1 figures use exactly the runs of the validation case ``deblasio2015_s1_dem`` (so the main job's
 cache serves them); the stress snapshots use one S1 run with a short snapshot interval.  The
 bonded scenes of issue 4 are used when ``dem.scene_names()`` lists them.
 
@@ -21,6 +21,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from dem.joints import LIN2022_CONFIGS
 from paper_figures.core import (
     FigureUnavailable,
     RunLog,
@@ -29,6 +30,7 @@ from paper_figures.core import (
     scene_available,
     slope_of,
 )
+from paper_figures.study_folder import STUDY_FOLDER
 
 __all__ = [
     "S1", "S2", "S3", "S4", "s1_specs", "stress_spec", "s2_specs", "s3_specs", "s4_specs",
@@ -43,22 +45,23 @@ S2_SLOPES = {"fast": (50.0, 70.0, 90.0), "full": (40.0, 50.0, 60.0, 70.0, 80.0, 
 S3_CONFIGS = {"fast": ("T1", "T2", "T4", "TJ1"),
               "full": ("T1", "T2", "T3", "T4", "T5", "T6", "TJ1", "TJ2", "TJ3", "TJ4", "TJ5", "TJ6")}
 S4_CONFIGS = {"fast": ("T1", "T3", "T4", "T6"), "full": ("T1", "T2", "T3", "T4", "T5", "T6")}
-#: Lin et al. 2022 joint tensile strengths (SCENES.md S4), Pa; joints per configuration
-LIN_JOINT_STRENGTH_PA = {"T1": 0.0, "T2": 4.39e6, "T3": 8.61e6, "T4": 0.0, "T5": 4.39e6, "T6": 8.61e6}
-LIN_N_JOINTS = {"T1": 1, "T2": 1, "T3": 1, "T4": 2, "T5": 2, "T6": 2}
+#: Lin et al. 2022 joint tensile strengths (docs/scenes.md#s4-lin2022), Pa (0: debonded), and joints per
+#: configuration, from the scene generator's table :data:`dem.joints.LIN2022_CONFIGS`
+LIN_JOINT_STRENGTH_PA = {k: float(v[1] or 0.0) for k, v in LIN2022_CONFIGS.items()}
+LIN_N_JOINTS = {k: int(v[0]) for k, v in LIN2022_CONFIGS.items()}
 
 
 def s1_specs(tier: str) -> list[Any]:
-    """The S1 runs of the validation case ``dem_s1_kink`` (one per slope angle).
+    """The S1 runs of the validation case ``deblasio2015_s1_dem`` (one per slope angle).
 
     Examples
     --------
     >>> len(s1_specs("full"))
     6
     """
-    from validation.cases import dem_s1_kink
+    from validation.cases import deblasio2015_s1_dem
 
-    return list(dem_s1_kink.runs(tier))
+    return list(deblasio2015_s1_dem.runs(tier))
 
 
 def stress_spec(tier: str) -> Any:
@@ -69,10 +72,10 @@ def stress_spec(tier: str) -> Any:
     >>> stress_spec("fast").scene
     's1_kink'
     """
-    from validation.cases import dem_s1_kink
+    from validation.cases import deblasio2015_s1_dem
     from validation.core import RunSpec
 
-    return RunSpec(S1, {"slope_deg": STRESS_SLOPE_DEG, "n_particles": dem_s1_kink.N_PARTICLES[tier],
+    return RunSpec(S1, {"slope_deg": STRESS_SLOPE_DEG, "n_particles": deblasio2015_s1_dem.N_PARTICLES[tier],
                         "run__snapshot_interval": STRESS_SNAPSHOT_INTERVAL})
 
 
@@ -148,9 +151,8 @@ def normalise(data: Any, default_scene: str) -> dict[str, dict[Any, Any]] | None
     --------
     >>> normalise(None, "s1_kink") is None
     True
-    >>> class R:
-    ...     series, snapshots, scene = {}, [], {"terrain": {"slope_deg": 50.0}}
-    >>> normalise(R(), "s1_kink")["s1_kink"].keys()
+    >>> from paper_figures.synthetic import kink_result
+    >>> normalise(kink_result(50.0, n=3), "s1_kink")["s1_kink"].keys()
     dict_keys([50.0])
     """
     if data is None:
@@ -233,33 +235,6 @@ def _key(spec: Any) -> Any:
     if "config" in o:
         return o["config"]
     return float(o["slope_deg"]) if "slope_deg" in o else spec.label()
-
-
-#: finished study-size runs used by the full tier instead of the cache/sweep (set by
-#: :func:`use_study_folder`, the CLI's ``--study DIR``): the folder, or None
-STUDY_FOLDER: list[Path] = []
-
-
-def use_study_folder(folder: str | Path | None) -> None:
-    """Read study-size runs from ``folder`` (the layout of ``examples/study_runs.py``:
-    ``folder/<scene>/<value>/result.npz``) for the full tier; None: stop doing so.
-
-    Runs of the full tier found there are read instead of being taken from the cache or
-    computed; runs of a scene that has a folder there but lacks the value are **left out**
-    of the figure (and listed as such in its caption) rather than computed — a study run
-    takes tens of minutes.  Scenes without a folder there go through the cache as usual.
-
-    Examples
-    --------
-    >>> use_study_folder(None); STUDY_FOLDER
-    []
-    """
-    STUDY_FOLDER.clear()
-    if folder is not None:
-        path = Path(folder)
-        if not path.is_dir():
-            raise FileNotFoundError(f"study folder {str(path)!r} does not exist")
-        STUDY_FOLDER.append(path)
 
 
 def _study_value(spec: Any) -> str | None:

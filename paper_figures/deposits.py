@@ -1,8 +1,8 @@
 """Final deposits for several slope angles with the cumulative mass along x (Zhao 2017 Fig. 6).
 
 One panel per run (last snapshot; disks at true size, vertical exaggeration stated), S1
-granular from the validation case ``dem_s1_kink`` and, once scene ``s2_zhao2017`` exists,
-the bonded S2 block coloured by fragment (``dem.clusters.snapshot_fragments``: connected
+granular from the validation case ``deblasio2015_s1_dem`` and, once scene ``s2_zhao2017`` exists,
+the bonded S2 block coloured by fragment (``dem.observables.snapshot_fragments``: connected
 components of intact bonds with ≥ 10 disks; debris grey).  Bottom: the cumulative mass
 fraction vs x of every run.
 
@@ -76,7 +76,7 @@ def deposit_extent(snapshots: list[dict[str, Any]]) -> tuple[float, float, float
 def fragment_labels(result: Any, snapshot: dict[str, Any]) -> np.ndarray | None:
     """Fragment id per disk (−1 debris) of a bonded snapshot, None without bonds.
 
-    Uses ``dem.clusters.snapshot_fragments`` (issue 4).
+    Uses ``dem.observables.snapshot_fragments`` (issue 4).
 
     Examples
     --------
@@ -90,22 +90,9 @@ def fragment_labels(result: Any, snapshot: dict[str, Any]) -> np.ndarray | None:
     bonds = getattr(result, "bonds", None) or {}
     if not len(bonds.get("i", ())):
         return None
-    from dem.clusters import snapshot_fragments
+    from dem.observables import snapshot_fragments
 
     return np.asarray(snapshot_fragments(snapshot, bonds).labels)
-
-
-def cumulative_mass(x: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted x (m) and the mass fraction at or behind each x (dimensionless).
-
-    Examples
-    --------
-    >>> xs, P = cumulative_mass(np.array([3.0, 1.0]), np.array([1.0, 3.0]))
-    >>> xs.tolist(), P.tolist()
-    ([1.0, 3.0], [0.75, 1.0])
-    """
-    o = np.argsort(x)
-    return x[o], np.cumsum(mass[o]) / float(np.sum(mass))
 
 
 def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
@@ -130,6 +117,8 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     >>> import tempfile
     >>> make(Path(tempfile.mkdtemp()))  # doctest: +SKIP
     """
+    from dem.observables.runout import mass_passing
+
     check_tier(tier)
     log = RunLog()
     inj = normalise(data, S1)
@@ -203,7 +192,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                     ax.set_xlabel("x (m), kink at 0")
                 ax.grid(False)
                 style.panel_label(ax, next(letters))
-                xs_c, P = cumulative_mass(x, np.asarray(sn["mass"], float))
+                xs_c, P = mass_passing(x, np.asarray(sn["mass"], float))
                 cax.plot(xs_c, P, color=style.COLORS[k % 6], label=key_label(key))
             exag_txt.append(f"{run_scene_names(scene, runs)}: {exag:.1f}x" + (f" (disks smaller than {MIN_DISK_PT:g} pt drawn "
                                                        f"as {MIN_DISK_PT:g}-pt dots)" if dots.get(scene) else ""))
@@ -224,7 +213,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "x = 0, slope drawn grey), vertical exaggeration per scene "
                + ", ".join(exag_txt) + " (1x = equal scales; disks are drawn round at their true "
                "horizontal size, the vertical positions stretched). S1 disks are one colour per run"
-               + ("; S2 disks are coloured by fragment (dem.clusters.snapshot_fragments, ≥ 10 bonded "
+               + ("; S2 disks are coloured by fragment (dem.observables.snapshot_fragments, ≥ 10 bonded "
                   "disks), debris grey" if S2 in groups else "")
                + ". Bottom: cumulative mass fraction (dimensionless) at or behind x vs x (m) for every run, one panel per scene."
                + " The x axes end at the 99.9th percentile of the final disk positions of a scene's runs"

@@ -1,7 +1,7 @@
 """Energy budget vs time and the balance residual (Zhao 2017 Fig. 5b).
 
 One run: the bonded S2 block at 70° when scene ``s2_zhao2017`` exists (issue 4; it adds the
-fragmentation energy), else the S1 granular run at 60° of the validation case ``dem_s1_kink``.
+fragmentation energy), else the S1 granular run at 60° of the validation case ``deblasio2015_s1_dem``.
 (a) potential (relative to its final value), kinetic, elastic, dissipated and fragmentation
 energy and their sum vs time, over E₀; (b) the relative balance residual
 (E_p + E_k + E_el + E_frag + E_diss − W_ext − E₀)/E_scale of ``Result.energy_balance()``.
@@ -79,7 +79,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     check_tier(tier)
     log = RunLog()
     scene, r = pick_run(tier, cache, data, log)
-    label = str(r.scene.get("scene", {}).get("name", scene))  # e.g. the study-size variant
+    label = str(r.param("scene__name", scene))  # e.g. the study-size variant
     s = r.series
     bal = r.energy_balance()
     e0 = float(bal["e0"][0])

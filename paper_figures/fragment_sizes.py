@@ -1,9 +1,9 @@
 """Fragment size distributions with Weibull fits (Zhao 2017 Fig. 7); needs scene s2_zhao2017.
 
 Per slope angle: the cumulative mass fraction passing P(d) of the final fragments
-(``dem.clusters.snapshot_fragments`` → ``size_distribution``) vs the nominal size
+(``dem.observables.snapshot_fragments`` → ``size_distribution``) vs the nominal size
 d = sqrt(A_f/A_0), and the Rosin–Rammler fit P = 1 − exp(−(d/d_c)^ν) of
-``dem.clusters.fit_size_distribution``.  Without the scene (issue 4) :func:`make` raises
+``dem.observables.fit_size_distribution``.  Without the scene (issue 4) :func:`make` raises
 :class:`~paper_figures.core.FigureUnavailable`.
 
 Examples
@@ -57,7 +57,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     check_tier(tier)
     log = RunLog()
     runs = bonded_runs(S2, s2_specs(tier), tier, cache, data, log)
-    from dem.clusters import fit_size_distribution, size_distribution
+    from dem.observables import fit_size_distribution, size_distribution
 
     fits = []
     with style.figure_style():
@@ -88,9 +88,9 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         out_dir, NAME, title="fragment size distributions with Weibull fits [Zhao et al. 2017, Fig. 7]",
         shows=("Cumulative mass fraction passing P(d) (dimensionless) of the fragments of the final "
                "snapshot (connected sets of ≥ 10 disks joined by intact bonds, "
-               "dem.clusters.snapshot_fragments) vs their nominal size d = sqrt(A_f/A_0) "
+               "dem.observables.snapshot_fragments) vs their nominal size d = sqrt(A_f/A_0) "
                "(dimensionless, log scale), one colour per slope angle β; lines: Rosin-Rammler fits "
-               "P = 1 − exp(−(d/d_c)^ν) (dem.clusters.fit_size_distribution, mass-weighted MLE). "
+               "P = 1 − exp(−(d/d_c)^ν) (dem.observables.fit_size_distribution, mass-weighted MLE). "
                + "; ".join(fits) + "."),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))

@@ -2,8 +2,8 @@
 
 Per joint configuration (override ``config``, issue 4): the final deposit coloured by
 fragment, and the damage ratio in six diagonal layers from the bottom front to the top rear
-of the initial block (``dem.analysis.damage_by_subdomain`` in the frame of
-``dem.analysis.block_frame``).
+of the initial block (``dem.observables.damage_by_subdomain`` in the frame of
+``dem.observables.block_frame``).
 
 Examples
 --------
@@ -75,7 +75,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     check_tier(tier)
     log = RunLog()
     runs = bonded_runs(S3, s3_specs(tier), tier, cache, data, log)
-    from dem.analysis import damage_by_subdomain
+    from dem.observables import damage_by_subdomain
 
     items = ordered(runs)
     n = len(items)
@@ -142,7 +142,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "as dots, a few disks above the 99.5th height percentile are outside the frame), "
                "coloured by fragment (≥ 10 disks joined by intact bonds), debris grey. Bottom: damage "
                "ratio (broken/initial bonds, dimensionless) in six diagonal layers of the initial block "
-               "from the bottom front (1) to the top rear (6), dem.analysis.damage_by_subdomain; joints "
+               "from the bottom front (1) to the top rear (6), dem.observables.damage_by_subdomain; joints "
                "count as broken; one panel per family (T1–T6, TJ1–TJ6) when both are shown. " + "; ".join(summary) + "."),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))

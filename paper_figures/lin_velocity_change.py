@@ -1,13 +1,13 @@
 """Front/rear sub-block velocity and energy change vs joint strength (Lin 2022 Fig. 6).
 
 Needs scene ``s4_lin2022`` (issue 4; override ``config`` = T1…T6).  Sub-blocks are taken from
-the initial block frame (``dem.analysis.block_frame``, u from the front): with one joint (T1–T3)
+the initial block frame (``dem.observables.block_frame``, u from the front): with one joint (T1–T3)
 front = u < l/2, rear = u > l/2; with two joints (T4–T6) front = u < l/3, rear = u > 2l/3
-(joints equally divide the block, SCENES.md S4).  "Before" and "after" are the validation
-case's (``validation.cases.lin2022_s4_dem.observe``): the last snapshot before any disk
+(joints equally divide the block, docs/scenes.md#s4-lin2022).  "Before" and "after" are those
+of ``dem.observables.sub_blocks.transition_changes``: the last snapshot before any disk
 reaches the arc, and the moment the front sub-block's mass centre passes the arc's end
 (interpolated between the two snapshots around it, every disk's velocity with it).  φ_v =
-(v_af − v_be)/v_be and φ_e = (E_af − E_be)/E_be come from ``dem.analysis.velocity_change``.
+(v_af − v_be)/v_be and φ_e = (E_af − E_be)/E_be come from ``dem.observables.velocity_change``.
 
 Examples
 --------
@@ -60,7 +60,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     check_tier(tier)
     log = RunLog()
     runs = bonded_runs(S4, s4_specs(tier), tier, cache, data, log)
-    from validation.cases.lin2022_s4_dem import observe
+    from dem.observables.sub_blocks import transition_changes
 
     rows = []
     t_after: dict[str, float] = {}
@@ -68,7 +68,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     for cfg, r in ordered(runs):
         nj = LIN_N_JOINTS.get(str(cfg), 1)
         # the validation case's definitions of the sub-blocks and of before/after
-        o = observe(r, str(cfg))
+        o = transition_changes(r, n_joints=nj)
         ch = o["changes"]
         rows.append((cfg, nj, LIN_JOINT_STRENGTH_PA.get(str(cfg), np.nan), ch))
         t_after[str(cfg)] = float(o["t_after"])
@@ -109,7 +109,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "thirds); before = the last snapshot before any disk reaches the arc, after = the moment "
                "t_x the front sub-block's mass centre passes the end of the arc, interpolated linearly "
                "between the two snapshots around it, every disk's velocity with it "
-               "(validation.cases.lin2022_s4_dem.observe). " + txt + ". t_x (s): "
+               "(dem.observables.sub_blocks.transition_changes). " + txt + ". t_x (s): "
                + ", ".join(f"{c} {t:.3g}" for c, t in t_after.items())
                + ". Check: the whole block's φ_v at t_x from its momentum series (sampled at the output "
                "interval) differs from the interpolated one by at most "

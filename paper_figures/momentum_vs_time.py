@@ -1,6 +1,6 @@
 """Horizontal and vertical momentum vs normalised time for several slope angles (Zhao 2017 Fig. 8a).
 
-Rows: S1 granular (the runs of the validation case ``dem_s1_kink``) and, once issue 4 ships
+Rows: S1 granular (the runs of the validation case ``deblasio2015_s1_dem``) and, once issue 4 ships
 scene ``s2_zhao2017``, the bonded S2 block.  Time is (t − t_c)/sqrt(2H/g), counted from the
 first floor contact t_c of each run, with H the drop (release) height of the scene and g its
 gravity.
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from paper_figures import style
-from paper_figures.core import RunLog, check_tier, command_line, gravity_of, scene_param
+from paper_figures.core import RunLog, check_tier, command_line, gravity_of
 from paper_figures.dem_data import (
     S1,
     S2,
@@ -38,13 +38,31 @@ from paper_figures.dem_data import (
 )
 
 NAME = "momentum_vs_time"
-HEIGHT_KEYS = ("release_height", "drop_height", "slope_height")
+#: where the scenes keep the drop height H (m): S2's block ``release_height``, S1's mass
+#: ``drop_height`` (key paths of :meth:`dem.Result.param`)
+HEIGHT_PARAMS = ("particles__block__release_height", "particles__mass__drop_height")
+
+
+def drop_height(result: Any) -> float | None:
+    """Drop height H (m) of a run's scene (:data:`HEIGHT_PARAMS`), None when it has none.
+
+    Examples
+    --------
+    >>> from paper_figures.synthetic import kink_result
+    >>> drop_height(kink_result(60.0, n=3, drop_height=40.0))
+    40.0
+    """
+    for name in HEIGHT_PARAMS:
+        h = result.param(name, None)
+        if h is not None:
+            return float(h)
+    return None
 
 
 def time_scale(result: Any) -> tuple[float, str]:
     """``(sqrt(2H/g) (s), axis label)``; (1 s, a label in s) when the scene has no drop height.
 
-    H is the scene's ``release_height`` (S2), ``drop_height`` (S1) or ``slope_height``.
+    H is the scene's drop height (:func:`drop_height`).
 
     Examples
     --------
@@ -52,7 +70,7 @@ def time_scale(result: Any) -> tuple[float, str]:
     >>> round(time_scale(kink_result(60.0, n=3))[0], 3)   # sqrt(2 * 40 m / 9.81 m/s^2)
     2.856
     """
-    H = scene_param(result, HEIGHT_KEYS)
+    H = drop_height(result)
     if H is None:
         return 1.0, "time since first floor contact t − t$_c$ (s)"
     g = gravity_of(result)
@@ -67,7 +85,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     ----------
     out_dir : Path
     tier : {"fast", "full"}
-        Selects the runs (``dem_s1_kink.runs(tier)``; S2 slopes).
+        Selects the runs (``deblasio2015_s1_dem.runs(tier)``; S2 slopes).
     cache : Path, optional
         Run cache (default the validation job's).
     data : mapping, optional
@@ -103,7 +121,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
             xlabel = "t"
             for k, (beta, r) in enumerate(ordered(runs)):
                 ts, xlabel = time_scale(r)
-                hg[scene] = (scene_param(r, HEIGHT_KEYS), gravity_of(r))
+                hg[scene] = (drop_height(r), gravity_of(r))
                 try:
                     tc = float(r.first_floor_contact()["t"])
                 except Exception:

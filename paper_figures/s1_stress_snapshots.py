@@ -57,32 +57,6 @@ def pick_snapshots(result: Any) -> list[tuple[str, int]]:
     return [("before impact", max(before, 0)), ("at the stress peak", at), ("after impact", after)]
 
 
-def stress_profile(result: Any, bin_width: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Max σ over all snapshots per x-bin: ``(bin_centres (m), sigma_max (Pa))``.
-
-    Bins are one disk diameter wide by default; empty bins hold NaN.
-
-    Examples
-    --------
-    >>> from paper_figures.synthetic import kink_result
-    >>> xc, smax = stress_profile(kink_result(60.0, n=6))
-    >>> xc.shape == smax.shape
-    True
-    """
-    xs = np.concatenate([np.asarray(s["x"], float) for s in result.snapshots])
-    sg = np.concatenate([np.asarray(s["stress_proxy"], float) for s in result.snapshots])
-    if bin_width is None:
-        bin_width = 2.0 * float(np.max(result.snapshots[0]["radius"]))
-    lo = np.floor(xs.min() / bin_width) * bin_width
-    hi = np.ceil(xs.max() / bin_width) * bin_width + bin_width
-    edges = np.arange(lo, hi + 0.5 * bin_width, bin_width)
-    idx = np.clip(np.digitize(xs, edges) - 1, 0, edges.size - 2)
-    out = np.full(edges.size - 1, -np.inf)
-    np.maximum.at(out, idx, sg)
-    out[~np.isfinite(out)] = np.nan
-    return 0.5 * (edges[1:] + edges[:-1]), out
-
-
 def window(result: Any, indices: list[int]) -> tuple[tuple[float, float], tuple[float, float]]:
     """x and y limits (m) holding every disk of the given snapshots (x capped at 110 m).
 
@@ -156,7 +130,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     ----------
     out_dir : Path
     tier : {"fast", "full"}
-        Sets the run (``dem_s1_kink.N_PARTICLES[tier]`` disks).
+        Sets the run (``deblasio2015_s1_dem.N_PARTICLES[tier]`` disks).
     cache : Path, optional
         Run cache (default the validation job's).
     data : dem.Result, optional
@@ -171,6 +145,8 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     >>> import tempfile
     >>> make(Path(tempfile.mkdtemp()))  # doctest: +SKIP
     """
+    from dem.observables.force_front import peak_stress_profile
+
     check_tier(tier)
     log = RunLog()
     res = stress_run(tier, cache, data, log)
@@ -202,7 +178,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         assert col is not None
         cb = fig.colorbar(col, ax=axes, shrink=0.8, pad=0.01, extend="min")
         cb.set_label("stress proxy σ (Pa)")
-        xc, smax = stress_profile(res)
+        xc, smax = peak_stress_profile(res.snapshots)
         px.semilogy(xc, smax, drawstyle="steps-mid", color=style.COLORS[0],
                     label="max σ over all snapshots, per disk-diameter bin")
         px.axvline(0.0, color="k", lw=0.8, ls="--", label="kink (x = 0)")

@@ -36,7 +36,7 @@ EXAMPLES_DEG = {"A": 25.0, "B": 190.0, "C": 300.0}
 
 
 def vx_after(gamma: np.ndarray, beta_deg: float, eps: float) -> np.ndarray:
-    """x-velocity per unit ejection speed after the terrain, per sector (MODEL.md §2).
+    """x-velocity per unit ejection speed after the terrain, per sector (docs/model.md#sector-boost).
 
     Examples
     --------
@@ -183,6 +183,6 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "(b) x-velocity after the terrain per unit ejection speed vs γ (rad) for ε = 0 and "
                f"{EPS:g}; horizontal lines: the means (1+ε) sin β (1+sin β)/(2π) from "
                "boost.momentum_gain, equal to the averages of the curves."),
-        data="closed forms (MODEL.md §2, boost.momentum_gain); no DEM run.",
+        data="closed forms (docs/model.md#sector-boost, boost.momentum_gain); no DEM run.",
         command=command_line(NAME, tier, cache, out_dir)))
     return paths

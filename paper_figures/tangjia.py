@@ -1,6 +1,6 @@
 """Tangjia Valley S5 (2D, synthetic profile): fragmentation, temperatures and energy over time.
 
-One run: the 10 s CI run of the validation case ``tangjia_s5`` (scene ``s5_tangjia_ci``;
+One run: the 10 s CI run of the validation case ``tangjia2020_s5_dem`` (scene ``s5_tangjia_ci``;
 both tiers — the study-size run is made by ``examples/tangjia_run.py``, not here).  (a) damage
 ratio and fragmentation energy vs time; (b) fragment count (≥ 10 disks) and F_D vs time;
 (c) mass-weighted granular temperatures T_v and T_R; (d) energy partition at the end
@@ -50,7 +50,9 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     >>> import tempfile
     >>> make(Path(tempfile.mkdtemp()))  # doctest: +SKIP
     """
-    from validation.cases.tangjia_s5 import MAIN, energy_partition, snapshot_observables
+    from dem.observables.energy import energy_partition
+    from dem.observables.snapshot import snapshot_observables
+    from validation.cases.tangjia2020_s5_dem import MAIN
 
     check_tier(tier)
     log = RunLog()
@@ -117,7 +119,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                "the bonds at breakage) vs time; (b) number of fragments of >= 10 bonded disks "
                "and the degree of fragmentation F_D = M/m_max; (c) mass-weighted granular "
                "temperatures about the local rigid-body motion in neighbourhoods of 5 d50 "
-               "(dem.granular); (d) energy partition at the end as fractions of the released "
+               "(dem.observables.granular); (d) energy partition at the end as fractions of the released "
                "potential energy plus the work of the shaking terrain; 'dashpots + local "
                "damping' is one term in the engine. No published curves: the study's results "
                "are not given to rockboost."),

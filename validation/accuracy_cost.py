@@ -311,13 +311,13 @@ def stepping_seconds(rec: Any) -> float:
 
 
 def _burst_runs(tier: str) -> list[RunSpec]:
-    from validation.cases import dem_burst_kink as b
+    from validation.cases import deblasio2015_burst_dem as b
 
     return [s for s in b.runs(tier) if s.overrides["mass_speed"] > 0]
 
 
 def _burst_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]:
-    from validation.cases import dem_burst_kink as b
+    from validation.cases import deblasio2015_burst_dem as b
     from validation.cases._dem import scene_value
 
     pts = []
@@ -349,13 +349,13 @@ DEM_BURST_STUDY = CostStudy(
 )
 
 def _burst_dt_runs(tier: str) -> list[RunSpec]:
-    from validation.cases import dem_burst_kink as b
+    from validation.cases import deblasio2015_burst_dem as b
 
     return [b.spec(b.DT_SETUP, b.DT_N, s) for s in b.DT_SAFETY]
 
 
 def _burst_dt_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]:
-    from validation.cases import dem_burst_kink as b
+    from validation.cases import deblasio2015_burst_dem as b
 
     pts = []
     for s in _burst_dt_runs(tier):
@@ -377,13 +377,13 @@ DEM_BURST_DT_STUDY = CostStudy(
 )
 
 def _burst_k_runs(tier: str) -> list[RunSpec]:
-    from validation.cases import dem_burst_kink as b
+    from validation.cases import deblasio2015_burst_dem as b
 
     return [b.spec(b.DT_SETUP, b.DT_N, 0.02, k) for k in b.STIFFNESS]
 
 
 def _burst_k_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]:
-    from validation.cases import dem_burst_kink as b
+    from validation.cases import deblasio2015_burst_dem as b
 
     pts = []
     for s in _burst_k_runs(tier):

@@ -7,7 +7,12 @@ evaluate each case (never raising: failures are *error* rows); measure the accur
 studies; write ``OUT/report.md``, ``OUT/cases.json`` and plots; print the case table.
 
 Exit status: 0 when every row expected to agree agrees and no row is an error, 1 otherwise,
-2 for a usage error (e.g. an unknown ``--case``).
+2 for a usage error (e.g. an unknown ``--case``, an unwritable ``--out``, an unreachable
+``--scheduler``: all checked before any run starts), 130 when interrupted.  Errors are one
+line on stderr (:mod:`dem.cli_errors`).
+
+``python -m validation study FAMILY ...`` runs a study (values × seeds × disk sizes) instead:
+:mod:`validation.study`.
 """
 
 from __future__ import annotations
@@ -19,6 +24,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from dem.cli_args import add_version
+from dem.cli_errors import UsageError, guarded
 from validation.accuracy_cost import STUDIES, CostStudy, StudyResult, run_studies
 from validation.core import (
     DEFAULT_SEED,
@@ -33,7 +40,7 @@ from validation.core import (
 )
 from validation.registry import all_cases, select
 from validation.report import Report, text_table, write_report
-from validation.sweep import Runner, RunRecord, dem_runner, sweep
+from validation.sweep import Runner, RunRecord, check_scheduler, dem_runner, sweep
 
 __all__ = ["build_parser", "main"]
 
@@ -43,10 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     Examples
     --------
-    >>> build_parser().parse_args(["--full", "--case", "closed_forms"]).case
-    ['closed_forms']
+    >>> build_parser().parse_args(["--full", "--case", "multipaper_closedforms_analytic"]).case
+    ['multipaper_closedforms_analytic']
     """
-    p = argparse.ArgumentParser(prog="python -m validation", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m validation", description=__doc__.split("\n\n")[0],
+                                epilog="study runs (values x seeds x disk sizes): "
+                                       "python -m validation study --help")
+    add_version(p)
     p.add_argument("--out", default="validation_out", help="output folder (default validation_out/)")
     p.add_argument("--full", action="store_true", help="run the study-size tier (default: fast)")
     p.add_argument("--case", action="append", metavar="NAME",
@@ -106,11 +116,24 @@ def main(
     Examples
     --------
     >>> main(["--list"])  # doctest: +ELLIPSIS
-    closed_forms
+    deblasio2015_burst_dem
     ...
     0
     """
+    words = list(sys.argv[1:] if argv is None else argv)
+    if words[:1] == ["study"]:  # python -m validation study ... (validation.study)
+        from validation.study import main as study_main
+
+        return study_main(words[1:])
     args = build_parser().parse_args(argv)
+    return guarded("python -m validation",
+                   lambda: _main(args, argv, cases, studies, runner))
+
+
+def _main(args: argparse.Namespace, argv: Sequence[str] | None, cases: Sequence[Case] | None,
+          studies: Sequence[CostStudy] | None, runner: Runner | None) -> int:
+    from dem.io import OutputError, check_out_dir
+
     all_ = list(cases) if cases is not None else all_cases()
     if args.list:
         for c in all_:
@@ -127,6 +150,13 @@ def main(
         return 2
     out = Path(args.out)
     cache = Path(args.cache) if args.cache else out / ".rockboost_cache"
+    for flag, folder in (("--out", out), ("--cache", cache)):
+        try:
+            check_out_dir(folder)
+        except OutputError as err:
+            raise UsageError(str(err).replace("--out", flag, 1)) from None
+    if args.scheduler and not args.no_dask:
+        check_scheduler(args.scheduler)
     t_start = time.perf_counter()
     token = set_seed(args.seed)
     try:

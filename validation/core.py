@@ -6,9 +6,16 @@ sweep runner (:mod:`validation.sweep`) executes and caches; it then *evaluates* 
 results into one or more :class:`Outcome` rows, each with a verdict:
 
 ``"agrees"``
-    within a tolerance that is stated, with its reason, in ``Outcome.reason``;
+    within a tolerance that is stated, with its reason, in ``Outcome.reason``, of an
+    **independent** value (source ``published``, ``peer_code`` or ``closed_form``);
 ``"trend agrees"``
     the paper gives a trend only (or 2D is compared with 3D) and the trend is reproduced;
+``"consistent"``
+    an internal check passes (source ``internal``: a Monte Carlo estimate of our own
+    formula, a symbolic vs numeric evaluation of our own code, an energy balance, a finer
+    run of our own DEM): it shows the code does what it says, not that it matches nature;
+``"measured"``
+    a value we report without any reference to compare it with;
 ``"disagrees"``
     outside the tolerance; the reason says by how much and, where known, why;
 ``"error"``
@@ -17,6 +24,21 @@ results into one or more :class:`Outcome` rows, each with a verdict:
     a prerequisite the case declares (:class:`Requirement`) is not available yet — e.g. the
     bonded-particle DEM of a later issue.  The case's declared reference values are still
     listed, so nothing is silently skipped.
+
+Every outcome carries its **source** (:data:`SOURCES`), what the reference is:
+
+``"published"``
+    a number, table, figure or trend printed in a paper (``citation``: paper + table,
+    figure, equation or section, e.g. ``"Zhao 2017 Table 2"``);
+``"peer_code"``
+    another code run on the same problem (e.g. LAMMPS);
+``"closed_form"``
+    a formula evaluated independently of the code under test (``citation`` names it);
+``"internal"``
+    a self-consistency check, or a value we measure with no independent reference.
+
+:func:`run_case` writes a passing verdict of an ``internal`` row as ``"consistent"``: an
+internal row never "agrees".
 
 Every outcome carries ``expected_to_agree`` (by default its case's).  The job fails
 (non-zero exit status) when an outcome that is expected to agree has a verdict other than
@@ -40,11 +62,19 @@ from typing import Any, Literal
 
 import numpy as np
 
-Verdict = Literal["agrees", "trend agrees", "disagrees", "error", "not run"]
+Verdict = Literal["agrees", "trend agrees", "consistent", "measured", "disagrees", "error", "not run"]
 Tier = Literal["fast", "full"]
+Source = Literal["published", "peer_code", "closed_form", "internal"]
 
-VERDICTS: tuple[str, ...] = ("agrees", "trend agrees", "disagrees", "error", "not run")
-PASSING: frozenset[str] = frozenset({"agrees", "trend agrees"})
+VERDICTS: tuple[str, ...] = ("agrees", "trend agrees", "consistent", "measured", "disagrees", "error",
+                             "not run")
+PASSING: frozenset[str] = frozenset({"agrees", "trend agrees", "consistent", "measured"})
+#: What a row's reference is (see the module docstring); ``INDEPENDENT`` may "agree".
+SOURCES: tuple[str, ...] = ("published", "peer_code", "closed_form", "internal")
+INDEPENDENT: frozenset[str] = frozenset({"published", "peer_code", "closed_form"})
+#: Labels of the sources in the report.
+SOURCE_LABELS: dict[str, str] = {"published": "published values", "peer_code": "peer code",
+                                 "closed_form": "closed form", "internal": "internal"}
 TIERS: tuple[str, ...] = ("fast", "full")
 COMPARES: tuple[str, ...] = (
     "analytic vs paper",
@@ -175,12 +205,21 @@ class Outcome:
         Extra detail table for the report (rows of column → value).
     plot : callable, optional
         ``plot(path)`` writes a PNG figure to ``path`` (called by the report).
+    source : str
+        One of :data:`SOURCES`, what ``reference`` is; ``""`` means "as the case"
+        (filled in by :func:`run_case`).
+    citation : str
+        Where the reference comes from (paper + table/figure/equation, the code, the
+        formula, or the internal route); ``""`` means "as the case".
+    caption : str
+        Caption of ``table`` in the report (what it lists, units).
 
     Examples
     --------
-    >>> o = Outcome("demo", "x", 1.0, 1.0, "m", "agrees", "exact")
-    >>> o.passed
-    True
+    >>> o = Outcome("demo", "x", 1.0, 1.0, "m", "agrees", "exact", source="closed_form",
+    ...             citation="x = 1")
+    >>> o.passed, o.source
+    (True, 'closed_form')
     """
 
     name: str
@@ -194,6 +233,9 @@ class Outcome:
     expected_to_agree: bool | None = None
     table: list[dict[str, Any]] | None = None
     plot: Callable[[Path], None] | None = None
+    source: str = ""
+    citation: str = ""
+    caption: str = ""
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
@@ -201,6 +243,12 @@ class Outcome:
                 f"Outcome.verdict must be one of {VERDICTS}, got {self.verdict!r} "
                 f"(case {self.name!r}, quantity {self.quantity!r})"
             )
+        if self.source and self.source not in SOURCES:
+            raise ValueError(
+                f"Outcome.source must be one of {SOURCES}, got {self.source!r} "
+                f"(case {self.name!r}, quantity {self.quantity!r})"
+            )
+        self.verdict = verdict_for_source(self.verdict, self.source)
 
     @property
     def passed(self) -> bool:
@@ -229,10 +277,31 @@ class Outcome:
             "reference": json_safe(self.reference),
             "unit": self.unit,
             "verdict": self.verdict,
+            "source": self.source,
+            "citation": self.citation,
             "reason": self.reason,
             "seconds": json_safe(self.seconds),
             "expected_to_agree": bool(self.expected_to_agree),
         }
+
+
+def verdict_for_source(verdict: str, source: str) -> str:
+    """The verdict a row of ``source`` may carry: an internal row's pass is ``"consistent"``.
+
+    Only an independent reference (``published``, ``peer_code``, ``closed_form``) can be
+    "agreed" with; an ``internal`` row that passes is *consistent*; ``""`` (source not set
+    yet) and every other verdict pass through.
+
+    Examples
+    --------
+    >>> verdict_for_source("agrees", "internal"), verdict_for_source("agrees", "published")
+    ('consistent', 'agrees')
+    >>> verdict_for_source("disagrees", "internal")
+    'disagrees'
+    """
+    if source == "internal" and verdict in ("agrees", "trend agrees"):
+        return "consistent"
+    return verdict
 
 
 def json_safe(x: Any) -> Any:
@@ -319,6 +388,8 @@ def compare(
     explain: str = "",
     expected_to_agree: bool | None = None,
     seconds: float | None = None,
+    source: str = "",
+    citation: str = "",
 ) -> Outcome:
     """Compare a value with a reference under a stated tolerance and return an :class:`Outcome`.
 
@@ -343,6 +414,9 @@ def compare(
         Row-level override of the case's flag.
     seconds : float, optional
         Wall time of the row.
+    source, citation : str, optional
+        As in :class:`Outcome` (default: the case's).  With ``source="internal"`` a pass is
+        written ``"consistent"``.
 
     Returns
     -------
@@ -392,6 +466,8 @@ def compare(
         reason=reason,
         seconds=seconds,
         expected_to_agree=expected_to_agree,
+        source=source,
+        citation=citation,
     )
 
 
@@ -494,6 +570,11 @@ class Case:
         Rows shown while the case cannot run.
     note : str
         Extra text for the report (assumptions, sources).
+    source : str
+        Default source of the case's rows (:data:`SOURCES`; a row may set its own).  The
+        default ``"internal"`` is the one that never claims agreement.
+    citation : str
+        Default citation of the rows (paper + table/figure/equation, code, formula).
 
     Examples
     --------
@@ -514,8 +595,12 @@ class Case:
     requires: tuple[Requirement, ...] = ()
     declared: tuple[Declared, ...] = ()
     note: str = ""
+    source: str = "internal"
+    citation: str = ""
 
     def __post_init__(self) -> None:
+        if self.source not in SOURCES:
+            raise ValueError(f"Case {self.name!r}: source must be one of {SOURCES}, got {self.source!r}")
         if self.tier not in TIERS:
             raise ValueError(f"Case {self.name!r}: tier must be one of {TIERS}, got {self.tier!r}")
         if self.compares not in COMPARES:
@@ -575,6 +660,8 @@ def rows_for_unavailable(case: Case, verdict: str, reason: str, seconds: float =
             reason=reason,
             seconds=seconds,
             expected_to_agree=case.expected_to_agree,
+            source=case.source,
+            citation=case.citation,
         )
         for d in rows
     ]
@@ -585,8 +672,9 @@ def run_case(case: Case, results: Mapping[RunSpec, Any], tier: str, run_seconds:
 
     Requirements are checked first (missing → their ``missing_verdict``); the evaluation
     is timed; rows whose ``seconds`` is ``None`` get the case's time (evaluation plus
-    ``run_seconds``, the wall time of its DEM runs); ``expected_to_agree`` is filled from
-    the case where the row leaves it ``None``.
+    ``run_seconds``, the wall time of its DEM runs); ``expected_to_agree``, ``source`` and
+    ``citation`` are filled from the case where the row leaves them unset, and a passing
+    ``internal`` row becomes ``"consistent"`` (:func:`verdict_for_source`).
 
     Parameters
     ----------
@@ -637,6 +725,11 @@ def run_case(case: Case, results: Mapping[RunSpec, Any], tier: str, run_seconds:
             o.seconds = dt
         if o.expected_to_agree is None:
             o.expected_to_agree = case.expected_to_agree
+        if not o.source:
+            o.source = case.source
+        if not o.citation:
+            o.citation = case.citation
+        o.verdict = verdict_for_source(o.verdict, o.source)
         out.append(o)
     return out
 
@@ -746,12 +839,37 @@ def fmt(x: Any, digits: int = 4) -> str:
     return f"{v:.{digits}g}"
 
 
+def wall_text(seconds: float | None) -> str:
+    """A duration as people write it: ``"0.4 s"``, ``"850 s"``, ``"14 min"``, ``"2.1 h"``.
+
+    Examples
+    --------
+    >>> wall_text(0.0123), wall_text(3.46), wall_text(850.0), wall_text(842.0 * 1.0 + 0), wall_text(None)
+    ('0.01 s', '3.5 s', '850 s', '842 s', '—')
+    >>> wall_text(1000.0), wall_text(7560.0)
+    ('17 min', '2.1 h')
+    """
+    if seconds is None or not math.isfinite(float(seconds)):
+        return "—"
+    s = float(seconds)
+    if s < 0.095:
+        return f"{s:.2f} s"
+    if s < 10:
+        return f"{s:.1f} s"
+    if s < 999.5:
+        return f"{s:.0f} s"
+    if s < 5940:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:.1f} h"
+
+
 __all__: Sequence[str] = [
     "Case",
     "Declared",
     "Outcome",
     "Requirement",
     "RunSpec",
+    "SOURCES",
     "VERDICTS",
     "compare",
     "failing",
@@ -765,4 +883,6 @@ __all__: Sequence[str] = [
     "set_seed",
     "reset_seed",
     "timed",
+    "verdict_for_source",
+    "wall_text",
 ]

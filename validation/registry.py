@@ -6,7 +6,7 @@ verdict ``"error"`` and the import error as reason (expected to agree, so the jo
 Examples
 --------
 >>> names = [c.name for c in all_cases()]
->>> "closed_forms" in names and len(names) == len(set(names))
+>>> "multipaper_closedforms_analytic" in names and len(names) == len(set(names))
 True
 """
 
@@ -89,8 +89,8 @@ def select(cases: Sequence[Case], patterns: Iterable[str] | None, tier: str) -> 
     Examples
     --------
     >>> cs = all_cases()
-    >>> [c.name for c in select(cs, ["closed_forms"], "fast")]
-    ['closed_forms']
+    >>> [c.name for c in select(cs, ["multipaper_closedforms_analytic"], "fast")]
+    ['multipaper_closedforms_analytic']
     >>> select(cs, ["nope"], "fast")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...

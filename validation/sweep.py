@@ -13,7 +13,11 @@ Every case declares the runs it needs as :class:`~validation.core.RunSpec` objec
   ``dem`` sources) — so a rerun skips finished runs;
 * each run is written by the worker into a temporary directory inside ``cache_dir`` which is
   then renamed atomically to ``cache_dir/<key>/``: an interrupted sweep loses only the runs in
-  flight (their temporary directories are removed on the next sweep);
+  flight (their temporary directories are removed on the next sweep: those of processes of
+  this host that are gone, and any older than ``clean_stale_after_s``);
+* a cached entry is verified before it is trusted (:attr:`Runner.verify`; for the DEM: its
+  ``meta.json`` and the CRCs of its ``result.npz``): a damaged one is moved aside to
+  ``cache_dir/.bad-<key>-<uuid>/`` with a warning naming it, and run again;
 * a run that raises is recorded as failed (:attr:`RunRecord.error`) and not cached; the other
   runs go on.  Progress is shown with tqdm over ``as_completed``.
 
@@ -24,7 +28,8 @@ Cache layout::
 
     cache_dir/<key>/meta.json     spec, key, seconds, runner, versions, finished_at
     cache_dir/<key>/result...     written by Runner.save (pickle by default)
-    cache_dir/.tmp-<key>-<uuid>/  a run in flight (removed when stale)
+    cache_dir/.tmp-<key>-<pid>@<host>-<uuid>/  a run in flight (removed when stale)
+    cache_dir/.bad-<key>-<uuid>/  a damaged entry, moved aside (kept for inspection)
 """
 
 from __future__ import annotations
@@ -36,10 +41,12 @@ import json
 import os
 import pickle
 import shutil
+import socket
 import sys
 import time
 import traceback
 import uuid
+import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,6 +58,7 @@ __all__ = [
     "Runner",
     "RunRecord",
     "cache_key",
+    "check_scheduler",
     "dem_available",
     "dem_code_version",
     "dem_runner",
@@ -108,6 +116,8 @@ class Runner:
         ``load(directory) -> payload``.
     name : str
         Label stored in the cache metadata.
+    verify : callable, optional
+        ``verify(directory)`` raises when a cached entry is damaged; default: ``load`` it.
 
     Examples
     --------
@@ -123,6 +133,27 @@ class Runner:
     save: Callable[[Any, Path], None] = pickle_save
     load: Callable[[Path], Any] = pickle_load
     name: str = "custom"
+    verify: Callable[[Path], None] | None = None
+
+    def check_entry(self, directory: Path) -> None:
+        """Raise when the cache entry ``directory`` is damaged (:attr:`verify`, else a
+        full :attr:`load`); its ``meta.json`` must be readable JSON.
+
+        Examples
+        --------
+        >>> import tempfile
+        >>> r = Runner(run=lambda s, o: 1, scene_hash=lambda s, o: s, code_version="t")
+        >>> d = Path(tempfile.mkdtemp())
+        >>> r.check_entry(d)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        FileNotFoundError: [Errno 2] No such file or directory: '...meta.json'
+        """
+        json.loads((directory / "meta.json").read_text())
+        if self.verify is not None:
+            self.verify(directory)
+        else:
+            self.load(directory)
 
 
 @dataclass
@@ -189,7 +220,12 @@ class RunRecord:
             raise RuntimeError(f"run {self.spec.label()} failed: {self.error}")
         if not self._loaded:
             loader = self._loader or pickle_load
-            self._payload = loader(self.path)  # type: ignore[arg-type]
+            try:
+                self._payload = loader(self.path)  # type: ignore[arg-type]
+            except Exception as exc:
+                raise RuntimeError(f"run {self.spec.label()}: cache entry {self.path} is "
+                                   f"damaged ({type(exc).__name__}: {exc}); delete it and "
+                                   "rerun") from None
             self._loaded = True
         return self._payload
 
@@ -267,7 +303,7 @@ def execute_one(spec: RunSpec, key: str, cache_dir: str, runner: Runner) -> dict
     if final.is_dir():
         return {"key": key, "path": str(final), "seconds": _read_meta(final).get("seconds", 0.0), "cached": True}
     root.mkdir(parents=True, exist_ok=True)
-    tmp = root / f".tmp-{key}-{uuid.uuid4().hex[:8]}"
+    tmp = root / f".tmp-{key}-{os.getpid()}@{socket.gethostname()}-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
     try:
         t0 = time.perf_counter()
@@ -297,18 +333,66 @@ def execute_one(spec: RunSpec, key: str, cache_dir: str, runner: Runner) -> dict
         raise
 
 
+def _owner_gone(name: str) -> bool:
+    """True when the temporary directory ``name`` (``.tmp-<key>-<pid>@<host>-<uuid>``) was
+    made by a process of this host that no longer runs."""
+    try:
+        owner = name[len(".tmp-"):].split("-", 1)[1].rsplit("-", 1)[0]
+        pid_text, host = owner.split("@", 1)
+        pid = int(pid_text)
+    except (IndexError, ValueError):
+        return False  # another layout: only its age counts
+    if host != socket.gethostname():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except OSError:
+        return False
+    return False
+
+
 def _clean_stale(root: Path, max_age_s: float = 0.0) -> int:
-    """Remove temporary directories of runs that were in flight when a sweep died."""
+    """Remove temporary directories of runs that were in flight when a sweep died: those
+    whose process (on this host) is gone, and those older than ``max_age_s``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp()); (d / ".tmp-k-999999999@nohost-ab").mkdir()
+    >>> _clean_stale(d, 0.0), sorted(d.iterdir())
+    (1, [])
+    """
     n = 0
     if not root.is_dir():
         return 0
     now = time.time()
     for p in root.glob(".tmp-*"):
         with contextlib.suppress(OSError):
-            if now - p.stat().st_mtime >= max_age_s:
+            if _owner_gone(p.name) or now - p.stat().st_mtime >= max_age_s:
                 shutil.rmtree(p, ignore_errors=True)
                 n += 1
     return n
+
+
+def _healthy_entry(final: Path, runner: Runner) -> bool:
+    """True when the cache entry ``final`` passes :meth:`Runner.check_entry`; a damaged
+    one is moved aside to ``.bad-<key>-<uuid>`` with a warning naming it."""
+    try:
+        runner.check_entry(final)
+        return True
+    except Exception as exc:
+        aside = final.with_name(f".bad-{final.name}-{uuid.uuid4().hex[:8]}")
+        try:
+            os.rename(final, aside)
+            where = f"moved aside to {aside}"
+        except OSError as err:
+            where = f"could not be moved aside ({err.strerror}); recomputed all the same"
+        warnings.warn(f"cache entry {final} is damaged ({type(exc).__name__}: "
+                      f"{' '.join(str(exc).split())}); {where}; running it again",
+                      RuntimeWarning, stacklevel=3)
+        return False
 
 
 def _error_text(exc: BaseException) -> str:
@@ -387,16 +471,16 @@ def sweep(
             records[spec] = RunRecord(spec, "", None, 0.0, False, f"scene hash failed: {_error_text(exc)}")
             continue
         final = root / key
-        if final.is_dir():
+        if final.is_dir() and _healthy_entry(final, runner):
             records[spec] = RunRecord(
                 spec, key, final, float(_read_meta(final).get("seconds", 0.0)), True, None, runner.load
             )
         else:
             todo.append((spec, key))
+    _clean_stale(root, clean_stale_after_s)
     if not todo:
         return {s: records[s] for s in unique}
     root.mkdir(parents=True, exist_ok=True)
-    _clean_stale(root, clean_stale_after_s)
 
     # Two specs may resolve to the same scene (same key): run it once.
     by_key: dict[str, list[RunSpec]] = {}
@@ -450,7 +534,8 @@ def _sweep_dask(
 
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        check_scheduler(scheduler)
+        client = Client(scheduler, timeout="10s")
     else:
         cluster = LocalCluster(
             n_workers=n_workers, threads_per_worker=1, processes=True,
@@ -545,6 +630,22 @@ def _dem_save(result: Any, directory: Path) -> None:
     result.save(directory / f"{RESULT_STEM}.npz")
 
 
+def _dem_verify(directory: Path) -> None:
+    """Check a cached DEM run without loading it: one ``result*`` file, a zip whose
+    members' CRCs hold, with the result's metadata."""
+    import zipfile
+
+    files = sorted(p for p in directory.iterdir() if p.name.startswith(RESULT_STEM))
+    if len(files) != 1:
+        raise RuntimeError(f"cache entry {directory} holds {len(files)} result files, expected 1")
+    with zipfile.ZipFile(files[0]) as zf:
+        bad = zf.testzip()
+        if bad is not None:
+            raise zipfile.BadZipFile(f"{files[0]}: member {bad} fails its CRC")
+        if "meta_json.npy" not in zf.namelist():
+            raise zipfile.BadZipFile(f"{files[0]}: no meta_json (not a saved result)")
+
+
 def _dem_load(directory: Path) -> Any:
     import dem
 
@@ -572,4 +673,33 @@ def dem_runner() -> Runner:
         save=_dem_save,
         load=_dem_load,
         name="dem",
+        verify=_dem_verify,
     )
+
+
+def check_scheduler(address: str, timeout_s: float = 5.0) -> str:
+    """Check that a dask scheduler answers at ``address`` (``tcp://host:port``) within
+    ``timeout_s``; raise :class:`ValueError` naming it otherwise.
+
+    Examples
+    --------
+    >>> check_scheduler("tcp://127.0.0.1:1", 0.5)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: --scheduler tcp://127.0.0.1:1 is not reachable within 0.5 s (...); start the scheduler or leave --scheduler out
+    """
+    text = address.split("://", 1)[-1]
+    host, _, port = text.rpartition(":")
+    try:
+        port_n = int(port)
+    except ValueError:
+        raise ValueError(f"--scheduler {address}: expected tcp://HOST:PORT") from None
+    try:
+        with socket.create_connection((host.strip("[]") or "127.0.0.1", port_n),
+                                      timeout=timeout_s):
+            pass
+    except OSError as err:
+        why = err.strerror or type(err).__name__
+        raise ValueError(f"--scheduler {address} is not reachable within {timeout_s:g} s "
+                         f"({why}); start the scheduler or leave --scheduler out") from None
+    return address

@@ -1,5 +1,5 @@
 """Sympy derivations for power-law populations, the two-clast model, runout and the fractal
-dimension (De Blasio & Crosta 2015, SI Texts S3, S5, S6; MODEL.md §3-§5).
+dimension (De Blasio & Crosta 2015, SI Texts S3, S5, S6; docs/model.md#two-clast to #runout).
 
 Every function *derives* its result (``sympy.integrate``, ``sympy.solve``, ``sympy.limit``) and
 returns a sympy expression in the module's symbols; the numeric modules are tested against the
@@ -19,9 +19,9 @@ With ``m = k d**D_E`` the local log-slope is
 ``-d ln N / d ln d = D_E alpha / (1 - (m/C)**alpha)``,
 
 which tends to ``D_E alpha`` for ``alpha > 0`` and ``m << C`` (:func:`fractal_dimension`):
-MODEL.md's line ``D = D_E alpha`` is **confirmed**, with three qualifications the line does not
-state: (i) it holds only for ``alpha > 0`` (for ``alpha <= 0`` the count is dominated by the
-upper cut-off, ``N(>d)`` is not a power law of ``d``; at ``alpha = 0`` it is logarithmic,
+The line ``D = D_E alpha`` of docs/model.md#fractal-dimension is **confirmed**, with three
+qualifications the line does not state: (i) it holds only for ``alpha > 0`` (for ``alpha <= 0`` the
+count is dominated by the upper cut-off, ``N(>d)`` is not a power law of ``d``; at ``alpha = 0`` it is logarithmic,
 ``K ln(C/m)``); (ii) the finite cut-off ``C`` steepens the law near the largest fragments;
 (iii) it depends on reading ``f`` as a *mass* density -- read as a *number* density the same
 derivation gives ``D = D_E (alpha - 1)`` (:func:`fractal_dimension_number_density_reading`).
@@ -198,7 +198,7 @@ def speed_normalisation_expr() -> sp.Expr:
 
 
 def population_boost_expr() -> sp.Expr:
-    """Population boost ``F = (1 + eps) sin b (1 + sin b) I_1 / (2 pi M U_x)`` (MODEL.md §4).
+    """Population boost ``F = (1 + eps) sin b (1 + sin b) I_1 / (2 pi M U_x)`` (docs/model.md#power-law-populations).
 
     Returns
     -------
@@ -338,8 +338,8 @@ def fractal_dimension() -> sp.Expr:
     Returns
     -------
     sympy.Expr
-        ``D_E alpha`` -- MODEL.md's ``D = D_E alpha`` confirmed (module docstring for the
-        conditions).
+        ``D_E alpha`` -- ``D = D_E alpha`` (docs/model.md#fractal-dimension) confirmed (module
+        docstring for the conditions).
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""Sympy derivations for the sector boost and the lab-frame ejection model (MODEL.md §2).
+"""Sympy derivations for the sector boost and the lab-frame ejection model (docs/model.md#sector-boost).
 
 Every function *derives* its result with sympy (``sympy.integrate``, ``sympy.solve``) and
 returns expressions in this module's symbols; :mod:`boost.sectors` is tested against the
@@ -211,7 +211,8 @@ def lab_frame_conditions() -> dict[str, sp.Basic]:
     dict
         ``"w_x"``, ``"w_dot_n"``, ``"w_dot_t"`` (expressions, m/s); ``"direction"`` (the angle
         of ``w`` in ``[0, 2 pi)``); ``"in_slope_sector"`` (``pi - beta <= direction < 3pi/2``);
-        ``"interacts"`` = ``in_slope_sector & (w . n < 0)`` as stated in MODEL.md; and
+        ``"interacts"`` = ``in_slope_sector & (w . n < 0)`` as stated in
+        docs/model.md#lab-frame-model; and
         ``"interacts_simple"`` = ``(w_x < 0) & (w . n < 0)``, equivalent for
         ``0 <= beta <= pi/2`` (directions strictly inside the sector have ``w . n < 0``;
         the boundary rays ``pi - beta`` and ``3 pi/2`` have ``w . n = 0`` and ``w_x = 0``).

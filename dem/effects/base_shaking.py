@@ -21,6 +21,16 @@ Records
 Integration is exact for a piecewise-linear acceleration; a linear velocity baseline
 correction (our choice, standard in strong-motion processing) makes the terrain end
 at rest, and after the record the terrain holds its final position.
+
+Settle phase and equilibrium check
+----------------------------------
+``start`` > 0 holds the terrain still until ``start``: the run first settles under gravity
+(the Tangjia study's "primary stress field", then the shaking).  The series
+``unbalanced_force_ratio`` (mean |F_net| / mean m g of the mobile disks: PFC's average
+ratio with gravity the only applied load) and ``unbalanced_force_ratio_max`` (max |F_net| /
+mean m g), with the series ``kinetic``, check that the settled state is in equilibrium when
+the shaking begins (:func:`dem.observables.tangjia.equilibrium_check`); the event
+``shaking_window`` gives the record's start and end in simulation time.
 """
 
 from __future__ import annotations
@@ -33,7 +43,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numba import njit
 
-from dem.effects.base import Effect, Param, SceneError
+from dem.effects.base import Effect, Output, Param, SceneError, accumulated
 
 
 @njit(cache=True)
@@ -174,6 +184,58 @@ def integrate_record(t: np.ndarray, ax: np.ndarray, ay: np.ndarray) -> np.ndarra
     return out
 
 
+def _weight_scale(v: Any) -> float:
+    """Mean weight m g of the mobile disks (N); NaN without gravity."""
+    grav = v.scene.effects.get("gravity") if hasattr(v.scene, "effects") else None
+    g = float(grav.values["g"]) if grav is not None else 0.0
+    mob = v.mobile
+    if g <= 0.0 or not np.any(mob):
+        return math.nan
+    return g * float(np.mean(v.m[mob]))
+
+
+def _net_force(v: Any) -> np.ndarray:
+    """|F_net| of each mobile disk (N): the kernel's force sum of the last step."""
+    mob = v.mobile
+    return np.hypot(v.state["fx"][mob], v.state["fy"][mob])
+
+
+def unbalanced_force_ratio(v: Any, eff: Any = None) -> float:
+    """Mean unbalanced force ratio: mean |F_net| / mean m g over the mobile disks.
+
+    PFC's "average ratio" (mean unbalanced force over mean applied force) with gravity the
+    only applied load; the unbalanced moment is not included.  NaN without gravity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from types import SimpleNamespace as NS
+    >>> sc = NS(effects={"gravity": NS(values={"g": 10.0})})
+    >>> v = NS(scene=sc, mobile=np.array([True, True]), m=np.array([1.0, 1.0]),
+    ...        state={"fx": np.array([0.3, 0.0]), "fy": np.array([0.4, 0.0])})
+    >>> round(unbalanced_force_ratio(v), 6), round(unbalanced_force_ratio_max(v), 6)
+    (0.025, 0.05)
+    """
+    w = _weight_scale(v)
+    if not math.isfinite(w):
+        return math.nan
+    return float(np.mean(_net_force(v))) / w
+
+
+def unbalanced_force_ratio_max(v: Any, eff: Any = None) -> float:
+    """Maximum unbalanced force ratio: max |F_net| / mean m g over the mobile disks
+    (example: :func:`unbalanced_force_ratio`)."""
+    w = _weight_scale(v)
+    if not math.isfinite(w):
+        return math.nan
+    return float(np.max(_net_force(v))) / w
+
+
+def _shaking_window(v: Any, eff: Any) -> dict[str, float]:
+    tab = eff.table()
+    return {"start": float(tab[0, 0]), "end": float(tab[-1, 0])}
+
+
 class BaseShaking(Effect):
     """Rigid translation of the terrain from a ground-acceleration record.
 
@@ -206,13 +268,43 @@ class BaseShaking(Effect):
         "start": Param("s", "time at which the shaking starts", default=0.0, lo=0.0),
     }
     needs: ClassVar[tuple[str, ...]] = ("terrain",)
-    provides: ClassVar[tuple[str, ...]] = ("terrain_motion", "series:w_ext")
-    accumulators: ClassVar[tuple[str, ...]] = ("w_ext",)
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("w_ext", "accumulator", "J", "work done by the moving terrain on the disks"),
+        Output("w_ext", "series", "J", "work done by the moving terrain on the disks",
+               accumulated("w_ext")),
+        Output("unbalanced_force_ratio", "series", "-",
+               "mean |F_net| / mean m g of the mobile disks (PFC average ratio; NaN without "
+               "gravity): the equilibrium check before the shaking", unbalanced_force_ratio),
+        Output("unbalanced_force_ratio_max", "series", "-",
+               "max |F_net| / mean m g of the mobile disks (PFC maximum ratio)",
+               unbalanced_force_ratio_max),
+        Output("shaking_window", "event", "s",
+               "start and end of the shaking record in simulation time (start, end)",
+               _shaking_window),
+    )
     # azimuth_deg is an option without a default: a three-component record without it is
     # refused (read_record) instead of silently projected with theta = 0
     options_allowed: ClassVar[tuple[str, ...]] = ("record", "base_dir", "azimuth_deg")
     moves_terrain: ClassVar[bool] = True
     doc: ClassVar[str] = __doc__ or ""
+
+    @classmethod
+    def from_scene_table(cls, table: dict[str, Any], base_dir: str | None) -> Effect:
+        # a record path is read relative to the scene file's folder
+        table = dict(table)
+        if base_dir is not None:
+            table.setdefault("base_dir", str(base_dir))
+        return cls.from_table(table)
+
+    def hash_inputs(self) -> bytes:
+        return self.table().tobytes()
+
+    def engine_arrays(self, scene: Any) -> dict[str, np.ndarray]:
+        return {"shake": self.table()}
+
+    @classmethod
+    def placeholder_arrays(cls) -> dict[str, np.ndarray]:
+        return {"shake": np.zeros((0, 5))}
 
     def validate_options(self) -> None:
         rec = self.options.get("record", "synthetic")

@@ -13,6 +13,11 @@ any contact law.  A bond breaks when
 * ``criterion = "pc2004"`` (default): the tensile stress −F_n/A + |M| R̄/I reaches the
   tensile strength σ_t, or the shear stress |F_s|/A reaches c + (F_n/A) tan φ (compression
   strengthens); or
+* ``criterion = "linearpbond"`` (PFC's linear parallel bond model, which carries the bond
+  friction angle): as ``"pc2004"`` but the shear strength c − σ tan φ, σ = −F_n/A (tension
+  positive), falls in tension as well as rising in compression, so a bond whose mean tensile
+  stress reaches c / tan φ breaks whatever its shear (a Mohr–Coulomb envelope with the
+  tension cut-off σ_t); or
 * ``criterion = "summed"`` (Zhao et al. 2017, ESyS-Particle): F_t/F_t,max + |F_s|/F_s,max
   + |M|/M_max ≥ 1 with F_t = max(−F_n, 0), F_t,max = σ_t A, F_s,max = c A, M_max = σ_t I/R̄
   (the 3D torsion term has no 2D counterpart).
@@ -35,17 +40,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from dem.effects.base import Effect, Param, SceneError
-
-#: columns of the static per-bond table (``BondSet.prm``)
-BPRM = ("kn", "ks", "km", "area", "inertia", "rbar", "sigma_t", "cohesion", "tan_phi")
-#: the kernel's table ``bprm``: :data:`BPRM` and the reciprocals the breakage test
-#: multiplies by (a division costs several multiplications), from :func:`kernel_table`
-KERNEL_BPRM = BPRM + ("inv_ft_max", "inv_fs_max", "inv_m_max", "inv_area", "rbar_over_i")
-BP = {k: i for i, k in enumerate(KERNEL_BPRM)}
-#: columns of the dynamic per-bond state ``bst``
-BST = ("fn", "fs", "m", "broken")
-BS = {k: i for i, k in enumerate(BST)}
+from dem.effects.base import Effect, Output, Param, SceneError, View, accumulated, take_table
+from dem.tables import BP, BPRM, BS, BST, KERNEL_BPRM
 
 
 def kernel_table(prm: np.ndarray) -> np.ndarray:
@@ -122,6 +118,17 @@ class BondSet:
         return int(self.i.shape[0])
 
 
+def _damage(v: View, eff: Effect) -> float:
+    bst = v.state["bst"]
+    nb = bst.shape[0]
+    return float(np.count_nonzero(bst[:, BS["broken"]])) / nb if nb else 0.0
+
+
+def _bond_broken(v: View, eff: Effect) -> np.ndarray | None:
+    bst = v.state["bst"]
+    return bst[:, BS["broken"]] != 0.0 if bst.shape[0] else None
+
+
 class Bonds(Effect):
     """Parallel bonds (see module docstring).
 
@@ -155,17 +162,25 @@ class Bonds(Effect):
         "gap": Param("-", "largest surface gap that is bonded, x smaller radius", default=0.1,
                      lo=0.0),
     }
-    provides: ClassVar[tuple[str, ...]] = ("force", "torque", "series:damage",
-                                           "series:fragmentation_energy")
-    accumulators: ClassVar[tuple[str, ...]] = ("e_frag", "n_broken")
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("e_frag", "accumulator", "J", "elastic energy of the bonds at the step they "
+               "broke"),
+        Output("n_broken", "accumulator", "-", "bonds broken during the run"),
+        Output("damage", "series", "-", "fraction of the bonds broken (initial damage "
+               "included)", _damage),
+        Output("fragmentation_energy", "series", "J", "elastic energy released by broken "
+               "bonds", accumulated("e_frag")),
+        Output("bond_broken", "snapshot", "-", "whether each bond (Result.bonds i, j) is "
+               "broken; absent without bonds", _bond_broken),
+    )
     options_allowed: ClassVar[tuple[str, ...]] = ("criterion",)
     doc: ClassVar[str] = __doc__ or ""
 
     def validate_options(self) -> None:
         crit = self.options.get("criterion", "pc2004")
-        if crit not in ("pc2004", "summed"):
+        if crit not in ("pc2004", "linearpbond", "summed"):
             raise SceneError(
-                f"effects.bonds.criterion = {crit!r}: valid values: pc2004, summed"
+                f"effects.bonds.criterion = {crit!r}: valid values: pc2004, linearpbond, summed"
             )
 
     def build(self, x: np.ndarray, y: np.ndarray, r: np.ndarray, group: np.ndarray,
@@ -200,6 +215,30 @@ class Bonds(Effect):
         prm[:, BP["tan_phi"]] = math.tan(math.radians(v["friction_angle_deg"]))
         return BondSet(i=i, j=j, prm=prm, broken0=np.zeros(i.shape[0], bool))
 
+    def setup_scene(self, scene: Any) -> None:
+        """Find the bonds (``scene.bonds``, a :class:`BondSet`), then cut or weaken them
+        along each particle set's declared joints."""
+        p = scene.particles
+        scene.bonds = self.build(p.x, p.y, p.radius, p.group, p.bondable, scene.thickness)
+        for gname, ptable in (scene.raw.get("particles") or {}).items():
+            _apply_joints(scene, gname, ptable)
+
+    def engine_arrays(self, scene: Any) -> dict[str, np.ndarray]:
+        bonds, n = scene.bonds, scene.n_particles
+        if bonds.n and int(bonds.j.max()) >= n:
+            raise ValueError(f"bonds: a bond joins disk j = {int(bonds.j.max())}; valid "
+                             f"range [0, {n - 1}] for this scene's {n} disks")
+        bst = np.zeros((bonds.n, len(BST)))
+        bst[:, BS["broken"]] = bonds.broken0
+        return {"bnd_i": bonds.i, "bnd_j": bonds.j, "bprm": kernel_table(bonds.prm),
+                "bst": bst}
+
+    @classmethod
+    def placeholder_arrays(cls) -> dict[str, np.ndarray]:
+        none = np.zeros(0, dtype=np.int64)
+        return {"bnd_i": none, "bnd_j": none, "bprm": np.zeros((0, len(KERNEL_BPRM))),
+                "bst": np.zeros((0, len(BST)))}
+
     def dt_limit(self, scene: Any) -> float:
         bonds = scene.bonds
         if bonds is None or bonds.n == 0:
@@ -229,13 +268,15 @@ class Bonds(Effect):
                 "       + abs(mb) * bprm[b, BP_inv_m_max]) >= 1.0\n"
             )
         else:
+            friction = "tau_max += fnb * bprm[b, BP_inv_area] * bprm[b, BP_tan_phi]\n"
+            if self.options.get("criterion", "pc2004") == "pc2004":
+                friction = "if fnb > 0.0:\n    " + friction  # compression only
             crit = (
                 "sig = -fnb * bprm[b, BP_inv_area] + abs(mb) * bprm[b, BP_rbar_over_i]\n"
                 "tau = abs(fsb) * bprm[b, BP_inv_area]\n"
                 "tau_max = bprm[b, BP_cohesion]\n"
-                "if fnb > 0.0:\n"
-                "    tau_max += fnb * bprm[b, BP_inv_area] * bprm[b, BP_tan_phi]\n"
-                "brk = sig >= bprm[b, BP_sigma_t] or tau >= tau_max\n"
+                + friction
+                + "brk = sig >= bprm[b, BP_sigma_t] or tau >= tau_max\n"
             )
         loop = (
             "for b in range(nb):\n"
@@ -271,3 +312,70 @@ class Bonds(Effect):
                 "              + 0.5 * bst[b, BS_m] ** 2 / bprm[b, BP_km])\n"
             ),
         }
+
+
+def _apply_joints(scene: Any, gname: str, ptable: dict[str, Any]) -> None:
+    """Cut or weaken the bonds of particle set ``gname`` along its declared joints.
+
+    ``joints`` is a named pattern — ``"zhao2018:T1"`` … ``"zhao2018:TJ6"`` (docs/scenes.md#s3-zhao2018;
+    ``joint_spacing`` sets the spacing of the TJ sets) or ``"lin2022:T1"`` … ``"T6"`` (S4;
+    ``joint_construction`` picks the construction of :func:`dem.joints.lin2022_joints`)
+    — or a list of tables ``{point = [u, v], dip = "65W", width = 3e-3, strength = 1e6}``
+    in the block frame (u along the length from the front, v up from the base; dip from
+    the block normal, E/W toward the front/rear; no strength = debonded; see
+    :mod:`dem.joints`).  Debonded bonds start broken (initial damage); weakened ones get
+    the joint's tensile strength and cohesion.  TJ phases use their own random stream
+    (seed, 1), so declaring joints does not change the packing.
+    """
+    spec = ptable.get("joints")
+    if spec is None:
+        return
+    where = f"particles.{gname}.joints"
+    from dem.joints import Joint, apply_joints, lin2022_joints, zhao2018_joints
+
+    frame = scene.frames.get(gname)
+    if frame is None:
+        raise SceneError(f"{where}: joints need a bonded_block particle set")
+    length, height = frame["length"], frame["height"]
+    try:
+        if isinstance(spec, str):
+            family, _, config = spec.partition(":")
+            if not config and ptable.get("joint_family"):
+                family, config = str(ptable["joint_family"]), spec
+            if family == "zhao2018":
+                rng = np.random.default_rng([scene.run.seed, 1])
+                joints = zhao2018_joints(config, length, height, rng=rng,
+                                         spacing=ptable.get("joint_spacing"))
+            elif family == "lin2022":
+                joints = lin2022_joints(config, length, height, **(
+                    {"construction": str(ptable["joint_construction"])}
+                    if ptable.get("joint_construction") else {}))
+            else:
+                raise ValueError(f"{spec!r}: valid patterns zhao2018:T1..T6, zhao2018:TJ1..TJ6, "
+                                 "lin2022:T1..T6, or a list of joint tables")
+        else:
+            joints = []
+            for k, jt in enumerate(spec):
+                jt = take_table(jt, {"point": ..., "dip": ..., "width": 3e-3, "strength": None,
+                                "cohesion": None, "length": None}, f"{where}[{k}]")
+                base = Joint.from_notation(str(jt["dip"]), tuple(float(c) for c in jt["point"]))
+                joints.append(Joint(base.point, base.dip_deg, base.dip_dir, float(jt["width"]),
+                                    jt["strength"], jt["cohesion"], jt["length"]))
+    except ValueError as err:
+        raise SceneError(f"{where} = {spec!r}: {err}") from None
+    gid = scene.groups[gname]
+    members = np.flatnonzero(scene.particles.group == gid)
+    b = scene.bonds
+    sel = np.flatnonzero(np.isin(b.i, members) & np.isin(b.j, members))
+    li = np.searchsorted(members, b.i[sel])
+    lj = np.searchsorted(members, b.j[sel])
+    res = apply_joints(frame["u"], frame["v"], li, lj, joints, r=scene.particles.radius[members])
+    b.broken0[sel] |= res.debonded
+    st = ~np.isnan(res.strength_override)
+    b.prm[sel[st], BP["sigma_t"]] = res.strength_override[st]
+    co = ~np.isnan(res.cohesion_override)
+    b.prm[sel[co], BP["cohesion"]] = res.cohesion_override[co]
+    frame["joints"] = {"pattern": spec if isinstance(spec, str) else "custom",
+                       "n_joints": len(joints), "n_pieces": int(res.n_pieces),
+                       "n_fragments": int(res.n_fragments),
+                       "initial_damage": float(res.initial_damage)}

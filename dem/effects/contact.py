@@ -1,8 +1,8 @@
 """Normal contact between disks: linear spring plus a dashpot set by a restitution.
 
 F_n = k_n δ + c_n δ̇ with c_n = 2 ζ sqrt(m* k_n), ζ = −ln e / sqrt(π² + ln² e)
-(MODEL.md §7), clamped at F_n ≥ 0 so that the dashpot never pulls at the end of a
-contact.  The dashpot work work is accumulated as dissipation with the
+(docs/model.md#damping-from-restitution), clamped at F_n ≥ 0 so that the dashpot never pulls at the
+end of a contact.  The dashpot work work is accumulated as dissipation with the
 force of each step weighted by the overlap rates of the two half-steps it acts over,
 ½ dt δ̇_{n+½} (F_d,n + F_d,n+1) — second order, so the energy balance closes to the
 integrator's accuracy (the previous dashpot force is kept in the contact history).
@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from dem.effects.base import Effect, Param, restitution_from_damping_key
+from dem.effects.base import Effect, Output, Param, accumulated, restitution_from_damping_key
 from dem.laws import contact_time, damping_ratio
 
 
@@ -38,8 +38,12 @@ class Contact(Effect):
         "restitution": Param("-", "normal coefficient of restitution e", lo=0.0, hi=1.0,
                              lo_open=True),
     }
-    provides: ClassVar[tuple[str, ...]] = ("force", "series:elastic", "series:dissipated")
-    accumulators: ClassVar[tuple[str, ...]] = ("e_damp",)
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("e_damp", "accumulator", "J", "work of the disk-disk dashpots",
+               dissipation="damping"),
+        Output("dissipated_dashpot_pairs", "series", "J",
+               "energy dissipated by the disk-disk dashpots", accumulated("e_damp")),
+    )
     doc: ClassVar[str] = __doc__ or ""
 
     @classmethod

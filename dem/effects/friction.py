@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from dem.effects.base import Effect, Param
+from dem.effects.base import Effect, Output, Param, accumulated
 
 
 class Friction(Effect):
@@ -37,8 +37,12 @@ class Friction(Effect):
                                hi=1.0, hi_open=True),
     }
     needs: ClassVar[tuple[str, ...]] = ("contact",)
-    provides: ClassVar[tuple[str, ...]] = ("force", "torque", "series:dissipated")
-    accumulators: ClassVar[tuple[str, ...]] = ("e_fric",)
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("e_fric", "accumulator", "J", "work of disk-disk friction less the change "
+               "of its spring energy", dissipation="friction"),
+        Output("dissipated_friction_pairs", "series", "J",
+               "energy dissipated by disk-disk friction", accumulated("e_fric")),
+    )
     doc: ClassVar[str] = __doc__ or ""
 
     def kernel_params(self, scene: Any) -> dict[str, float]:

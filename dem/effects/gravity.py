@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from dem.effects.base import Effect, Param
+import numpy as np
+
+from dem.effects.base import Effect, Output, Param, View
+
+
+def _potential_energy(v: View, eff: Effect) -> float:
+    """Σ m g y over the mobile disks (J)."""
+    mob = v.mobile
+    return eff.values["g"] * float(np.sum(v.m[mob] * v.state["y"][mob]))
 
 
 class Gravity(Effect):
@@ -23,7 +31,10 @@ class Gravity(Effect):
     params: ClassVar[dict[str, Param]] = {
         "g": Param("m/s^2", "gravitational acceleration along -y", default=9.81, lo=0.0),
     }
-    provides: ClassVar[tuple[str, ...]] = ("force", "series:potential")
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("gravity", "potential", "J", "gravitational potential energy sum(m g y) of "
+               "the mobile disks", _potential_energy),
+    )
     doc: ClassVar[str] = "Uniform gravity along -y; potential energy sum(m g y)."
 
     def code(self, scene: Any) -> dict[str, str]:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from dem.effects.base import Effect, Param
+from dem.effects.base import Effect, Output, Param, accumulated
 
 
 class LocalDamping(Effect):
@@ -31,9 +31,13 @@ class LocalDamping(Effect):
         "alpha": Param("-", "local damping coefficient", default=0.06, lo=0.0, hi=1.0,
                        hi_open=True),
     }
-    provides: ClassVar[tuple[str, ...]] = ("force", "series:dissipated")
     particle_fields: ClassVar[tuple[str, ...]] = ("ld_fx", "ld_fy", "ld_tq")
-    accumulators: ClassVar[tuple[str, ...]] = ("e_local",)
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("e_local", "accumulator", "J", "work of the local damping forces",
+               dissipation="damping"),
+        Output("dissipated_local_damping", "series", "J",
+               "energy dissipated by local damping", accumulated("e_local")),
+    )
     doc: ClassVar[str] = __doc__ or ""
 
     def code(self, scene: Any) -> dict[str, str]:

@@ -3,7 +3,7 @@
 σ_i = (Σ_j |T_ij| + |Z_i|) / (2 R_i T): the sum of the magnitudes of the contact
 forces T_ij on disk i plus the magnitude of its total terrain force Z_i, divided by
 the disk's diametral section 2 R T (T the disk thickness).  The SI's literal formula
-puts Z_i inside the sum over j; we read it as added once (our choice, MODEL.md §7).
+puts Z_i inside the sum over j; we read it as added once (our choice, docs/model.md#stress-proxy).
 The running maximum over the run, with its position and time, is tracked.
 """
 
@@ -11,7 +11,14 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from dem.effects.base import Effect, Param
+import numpy as np
+
+from dem.effects.base import Effect, Output, Param, View
+
+
+def _peak(v: View, eff: Effect) -> dict[str, float]:
+    return {"sigma": float(v.acc("sigma_max")), "x": float(v.acc("sigma_max_x")),
+            "y": float(v.acc("sigma_max_y")), "t": float(v.acc("sigma_max_t"))}
 
 
 class StressProxy(Effect):
@@ -19,7 +26,7 @@ class StressProxy(Effect):
 
     Parameter ``arrival_threshold`` (Pa, default 0 = off): when set, each disk's first
     time with σ_i above it is kept (snapshot field ``stress_arrival_time``; 0 = not yet),
-    from which the speed of a force front can be fitted (:mod:`dem.analysis`).
+    from which the speed of a force front can be fitted (:mod:`dem.observables.force_front`).
 
     Examples
     --------
@@ -34,10 +41,22 @@ class StressProxy(Effect):
                                    lo=0.0),
     }
     needs: ClassVar[tuple[str, ...]] = ("contact",)
-    provides: ClassVar[tuple[str, ...]] = ("particle:stress_proxy", "series:stress_proxy_max")
     particle_fields: ClassVar[tuple[str, ...]] = ("sp_sum", "zx", "zy", "sigma", "t_arrival")
-    accumulators: ClassVar[tuple[str, ...]] = ("sigma_max", "sigma_max_x", "sigma_max_y",
-                                               "sigma_max_t")
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("sigma_max", "accumulator", "Pa", "largest sigma_i so far"),
+        Output("sigma_max_x", "accumulator", "m", "x of the disk where it was reached"),
+        Output("sigma_max_y", "accumulator", "m", "y of the disk where it was reached"),
+        Output("sigma_max_t", "accumulator", "s", "time it was reached"),
+        Output("stress_proxy_max", "series", "Pa", "largest stress proxy sigma_i at the sample",
+               lambda v, e: float(np.max(v.pf("sigma"), initial=0.0))),
+        Output("stress_proxy", "snapshot", "Pa", "stress proxy sigma_i of each disk",
+               lambda v, e: v.pf("sigma").copy()),
+        Output("stress_arrival_time", "snapshot", "s", "first time sigma_i exceeded "
+               "arrival_threshold (0 = not yet)", lambda v, e: v.pf("t_arrival").copy(),
+               when=lambda e: e.values["arrival_threshold"] > 0),
+        Output("stress_proxy_peak", "event", "", "largest sigma_i of the run (sigma, Pa) with "
+               "its position x, y (m) and time t (s)", _peak),
+    )
     doc: ClassVar[str] = __doc__ or ""
 
     def kernel_params(self, scene: Any) -> dict[str, float]:

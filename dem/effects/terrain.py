@@ -7,7 +7,7 @@ a μ = 0.577 floor).  The contact point is the nearest point of a segment; a sha
 vertex is handled once (by the segment that ends there, and only when the disk lies
 beyond both neighbouring segments), so a disk on a convex break is not pushed twice.
 The first contact with a segment tagged ``floor`` is recorded (time and momentum):
-it defines p_h0 of the momentum boost (MODEL.md §7).
+it defines p_h0 of the momentum boost (docs/model.md#momentum-boost-dem).
 """
 
 from __future__ import annotations
@@ -17,9 +17,25 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from dem.effects.base import Effect, Param, restitution_from_damping_key
-from dem.kernel import SEG
+from dem.effects.base import (
+    Effect,
+    Output,
+    Param,
+    SceneError,
+    View,
+    accumulated,
+    restitution_from_damping_key,
+)
 from dem.laws import contact_time
+from dem.tables import SEG
+
+
+def _first_floor_contact(v: View, eff: Effect) -> dict[str, float] | None:
+    k = int(v.counters["first_floor_step"])
+    if k < 0:
+        return None
+    return {"step": k, "t": float(v.acc("first_floor_t")), "px": float(v.acc("first_floor_px")),
+            "py": float(v.acc("first_floor_py"))}
 
 
 class Terrain(Effect):
@@ -45,11 +61,30 @@ class Terrain(Effect):
         "stiffness_ratio": Param("-", "tangential/normal stiffness k_t/k_n", default=2.0 / 7.0,
                                  lo=0.0, lo_open=True, hi=10.0),
     }
-    provides: ClassVar[tuple[str, ...]] = ("force", "torque", "series:dissipated",
-                                           "series:first_floor_contact")
-    accumulators: ClassVar[tuple[str, ...]] = ("e_damp_wall", "e_fric_wall", "wall_fx",
-                                               "wall_fy")
+    outputs: ClassVar[tuple[Output, ...]] = (
+        Output("e_damp_wall", "accumulator", "J", "work of the disk-terrain dashpots",
+               dissipation="damping"),
+        Output("e_fric_wall", "accumulator", "J", "work of disk-terrain friction less the "
+               "change of its spring energy", dissipation="friction"),
+        Output("wall_fx", "accumulator", "N", "total terrain force on the disks, x (this step)"),
+        Output("wall_fy", "accumulator", "N", "total terrain force on the disks, y (this step)"),
+        Output("dissipated_dashpot_terrain", "series", "J",
+               "energy dissipated by the disk-terrain dashpots", accumulated("e_damp_wall")),
+        Output("dissipated_friction_terrain", "series", "J",
+               "energy dissipated by disk-terrain friction", accumulated("e_fric_wall")),
+        Output("terrain_fx", "series", "N", "total terrain force on the disks, x",
+               accumulated("wall_fx")),
+        Output("terrain_fy", "series", "N", "total terrain force on the disks, y",
+               accumulated("wall_fy")),
+        Output("first_floor_contact", "event", "",
+               "first contact with a floor segment: step, t (s), px, py (kg m/s, all mobile "
+               "disks, exact at that step)", _first_floor_contact),
+    )
     doc: ClassVar[str] = __doc__ or ""
+
+    def setup_scene(self, scene: Any) -> None:
+        if not scene.terrain:
+            raise SceneError("effects.terrain is declared but the scene has no [terrain]")
 
     def has_friction(self, scene: Any) -> bool:
         seg = scene.segment_table()

@@ -1,9 +1,12 @@
 """LAMMPS cross-check tools for rockboost's DEM: run LAMMPS, read its logs, convert laws.
 
-``dem.lammps.runner`` finds and runs the ``lmp`` binary (``apt-get install -y lammps``) and
-parses its logs without needing it; ``dem.lammps.laws`` converts rockboost's contact
-parameters (stiffness, restitution, friction) to LAMMPS ``gran/hooke``,
-``gran/hooke/history``, ``fix wall/gran`` and ``pair_style granular`` conventions.
+``dem.lammps.runner`` finds and runs the ``lmp`` binary (``pip install rockboost[lammps]``,
+or Debian's ``apt-get install -y lammps``) and parses its logs without needing it;
+``dem.lammps.laws`` converts rockboost's contact parameters (stiffness, restitution,
+friction) to LAMMPS ``gran/hooke``, ``gran/hooke/history``, ``fix wall/gran`` and ``pair_style
+granular`` conventions; ``dem.lammps.export`` writes a scene as LAMMPS input (bonded scenes
+through the BPM package, ``dem.lammps.bpm``); ``dem.lammps.compare`` and
+``dem.lammps.ensemble`` run both codes and compare them.
 ``in.kink2d`` (package data) is the LAMMPS reference benchmark scene.
 
 Examples

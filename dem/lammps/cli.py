@@ -1,4 +1,4 @@
-"""``python -m dem export-lammps`` and ``python -m dem compare-lammps`` (issue 7).
+"""``python -m dem export-lammps`` and ``python -m dem compare-lammps``.
 
 ``export-lammps SCENE --out DIR [--set KEY=VALUE ...]`` writes ``DIR/data.disks``,
 ``DIR/in.scene`` and ``DIR/export.json`` (:func:`dem.lammps.export.export_scene`); run
@@ -11,8 +11,9 @@ from ``DIR``.
 perturbed runs per code instead (:func:`dem.lammps.ensemble.compare_ensemble`).
 
 Exit codes: 0 success; 2 bad input (a scene or effect that cannot be exported, a bad
-``--set``) **or LAMMPS not installed** (``lmp`` not on PATH and ``ROCKBOOST_LMP`` unset;
-the message says how to install it); 1 LAMMPS failed.
+``--set``) **or LAMMPS not installed** (``lmp`` not found and ``ROCKBOOST_LMP`` unset, or a
+bonded scene and an ``lmp`` without the BPM package; the message says how to install it);
+1 LAMMPS failed.
 
 Examples
 --------
@@ -30,6 +31,7 @@ import json
 import sys
 from typing import Any
 
+from dem.cli_args import add_set_option, parse_set
 from dem.effects.base import SceneError
 
 EXIT_NO_LAMMPS = 2
@@ -37,16 +39,15 @@ EXIT_NO_LAMMPS = 2
 
 def _load(args: argparse.Namespace) -> Any:
     import dem
-    from dem.cli import _parse_set
 
-    return dem.load_scene(args.scene, **_parse_set(args.set))
+    return dem.load_scene(args.scene, **parse_set(args.set))
 
 
 def _export(args: argparse.Namespace) -> int:
     from dem.lammps.export import export_scene
 
     scene = _load(args)
-    ex = export_scene(scene, args.out)
+    ex = export_scene(scene, args.out, bond_types=args.bond_types)
     print(f"  files: {ex.data_path}, {ex.input_path}, {ex.manifest_path}")
     print(f"  run: cd {ex.directory} && lmp -in in.scene   "
           f"(MPI: mpirun -np N lmp -in in.scene -var bal 1)")
@@ -66,6 +67,14 @@ def _compare(args: argparse.Namespace) -> int:
         return EXIT_NO_LAMMPS
     if args.np < 1:
         raise SceneError(f"--np {args.np}: expected a positive number of MPI ranks")
+    if "bonds" in scene.effects:
+        from dem.lammps.runner import lammps_packages
+
+        packages, version = lammps_packages(find_lmp())
+        if packages and "BPM" not in packages.split():
+            print(f"error: bonded scenes need LAMMPS's BPM package, which {find_lmp()} "
+                  f"(LAMMPS {version}) lacks: pip install rockboost[lammps]", file=sys.stderr)
+            return EXIT_NO_LAMMPS
     if args.ensemble is not None:
         return _compare_ensemble(scene, args)
     try:
@@ -123,13 +132,14 @@ def add_cli(sub: argparse._SubParsersAction) -> None:
     >>> build_parser().parse_args(["export-lammps", "s1_kink", "--out", "x"]).out
     'x'
     """
-    setter = {"action": "append", "default": [], "metavar": "KEY=VALUE",
-              "help": "override (a scene shortcut such as slope_deg=70, or a key path such as "
-                      "effects__friction__mu=0.3)"}
-    e = sub.add_parser("export-lammps", help="write a LAMMPS data file and input for a scene")
+    e = sub.add_parser("export-lammps", help="write a LAMMPS data file and input for a scene "
+                       "(bonded scenes through LAMMPS's BPM package)")
     e.add_argument("scene", help="TOML file or shipped scene name")
     e.add_argument("--out", required=True, help="output folder")
-    e.add_argument("--set", **setter)
+    e.add_argument("--bond-types", type=int, default=None, metavar="K",
+                   help="bonded scenes: at most K BPM bond types (quantile bins); default one "
+                        "type per distinct bond")
+    add_set_option(e)
     e.set_defaults(func=_export)
     c = sub.add_parser("compare-lammps", help="run a scene in rockboost and LAMMPS and compare")
     c.add_argument("scene", help="TOML file or shipped scene name")
@@ -146,5 +156,5 @@ def add_cli(sub: argparse._SubParsersAction) -> None:
                         "--perturb x R (default 1e-6), with a rockboost-vs-rockboost control "
                         "(dem.lammps.ensemble)")
     c.add_argument("--timeout", type=float, default=3600.0, help="LAMMPS timeout in s")
-    c.add_argument("--set", **setter)
+    add_set_option(c)
     c.set_defaults(func=_compare)

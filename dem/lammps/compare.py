@@ -52,6 +52,7 @@ from dem.lammps.runner import LammpsRun, parse_dump, run_lammps
 from dem.scene import Scene
 
 __all__ = [
+    "BONDED_SERIES",
     "SERIES",
     "Comparison",
     "compare_lammps",
@@ -63,6 +64,7 @@ __all__ = [
     "plot_histories",
     "run_rockboost",
     "series_difference",
+    "series_names",
     "window_slices",
 ]
 
@@ -74,7 +76,20 @@ SERIES = {
     "ke_trans": "translational kinetic energy (J)",
     "ke_rot": "rotational kinetic energy (J)",
 }
+#: Compared where both codes report it (bonded scenes): name -> description.
+BONDED_SERIES = {"damage": "fraction of the bonds broken (-)"}
 AGREE = 0.02
+
+
+def series_names(*sets: dict[str, np.ndarray]) -> list[str]:
+    """:data:`SERIES` and those of :data:`BONDED_SERIES` that every set holds.
+
+    Examples
+    --------
+    >>> series_names({"damage": np.zeros(1)}, {})
+    ['px', 'py', 'ke', 'ke_trans', 'ke_rot']
+    """
+    return [*SERIES, *(k for k in BONDED_SERIES if all(k in st for st in sets))]
 
 
 def machine() -> dict[str, Any]:
@@ -107,7 +122,8 @@ def lammps_series(run: LammpsRun) -> dict[str, np.ndarray]:
     Returns
     -------
     dict of str to ndarray
-        ``step``, ``t``, ``px``, ``py``, ``ke_trans``, ``ke_rot``, ``ke``, ``contacts``.
+        ``step``, ``t``, ``px``, ``py``, ``ke_trans``, ``ke_rot``, ``ke``, ``contacts``, and
+        ``damage`` for a bonded scene (thermo column ``v_damage``).
 
     Examples
     --------
@@ -130,6 +146,8 @@ def lammps_series(run: LammpsRun) -> dict[str, np.ndarray]:
            "px": th["v_px"], "py": th["v_py"], "ke_trans": th["c_ke"], "ke_rot": th["v_ker"],
            "contacts": th["c_cavg"]}
     out["ke"] = np.round(out["ke_trans"] + out["ke_rot"], 15)
+    if "v_damage" in th:
+        out["damage"] = th["v_damage"]
     return out
 
 
@@ -169,7 +187,7 @@ def run_rockboost(scene: Scene, threads: int = 1, n_steps: int | None = None
     -------
     dict
         ``series`` (``step``, ``t``, ``px``, ``py``, ``ke``, ``ke_trans``, ``ke_rot``,
-        ``contacts``), ``final`` (x, y, vx, vy), ``events``, ``timing``
+        ``contacts``; ``damage`` with bonds), ``final`` (x, y, vx, vy), ``events``, ``timing``
         (``build_s``, ``first_chunk_s``, ``warm_s``, ``warm_steps``,
         ``particle_steps_per_s`` of the warm part).
 
@@ -217,6 +235,8 @@ def run_rockboost(scene: Scene, threads: int = 1, n_steps: int | None = None
               "px": np.asarray(ser["px"], float), "py": np.asarray(ser["py"], float),
               "ke": kin, "ke_trans": kin - rot, "ke_rot": rot,
               "contacts": np.asarray(rec["contacts"], float)}
+    if "bonds" in scene.effects and "damage" in ser:
+        series["damage"] = np.asarray(ser["damage"], float)
     n = scene.n_particles
     return {
         "series": series,
@@ -326,7 +346,8 @@ def compare_series(lmp: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: fl
     -------
     dict
         ``alignment`` (how), ``n_samples``, ``t_impact``, ``t_through``, and per series
-        ``to_impact``, ``through_impact``, ``full`` and ``agree_until``.
+        (:func:`series_names`) ``to_impact``, ``through_impact``, ``full`` and
+        ``agree_until``.
 
     Examples
     --------
@@ -355,7 +376,7 @@ def compare_series(lmp: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: fl
         "n_samples": int(len(common)), "t_impact": t_impact, "t_through": t_thr,
         "t_end": float(t[-1]),
     }
-    for name in SERIES:
+    for name in series_names(lmp, rb):
         a, b = lmp[name][il], rb[name][ir]
         out[name] = {w: series_difference(a[sl], b[sl]) for w, sl in win.items()}
         out[name]["agree_until"] = _agree_until(t, a, b)
@@ -411,7 +432,7 @@ class Comparison:
                  "difference max|LAMMPS - rockboost| / max|rockboost| over the window:",
                  f"  {'series':<10} {'to impact':>10} {'through':>10} {'full run':>10} "
                  f"{'< 2 % until t':>14}"]
-        for name in SERIES:
+        for name in (k for k in [*SERIES, *BONDED_SERIES] if k in d):
             s = d[name]
             lines.append(f"  {name:<10} {_pc(s['to_impact']):>10} {_pc(s['through_impact']):>10} "
                          f"{_pc(s['full']):>10} {s['agree_until']:>14.6g}")
@@ -419,7 +440,7 @@ class Comparison:
             ch = self.chaos
             lines.append(f"chaos floor: rockboost vs rockboost with positions perturbed by "
                          f"{ch['perturbation']:.3g} x R (same metric):")
-            for name in SERIES:
+            for name in (k for k in [*SERIES, *BONDED_SERIES] if k in ch):
                 s = ch[name]
                 lines.append(f"  {name:<10} {_pc(s['to_impact']):>10} "
                              f"{_pc(s['through_impact']):>10} {_pc(s['full']):>10} "
@@ -486,10 +507,16 @@ def plot_histories(lm: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: flo
 
     common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
     t = common * dt
-    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), constrained_layout=True)
-    for ax, name in zip(axes.ravel(), [*SERIES, "diff"], strict=True):
+    names = series_names(lm, rb)
+    ncol = 3 if len(names) <= 5 else 4
+    fig, axes = plt.subplots(2, ncol, figsize=(4.3 * ncol, 6.5), constrained_layout=True)
+    panels = [*names, "diff"] + [""] * (2 * ncol - len(names) - 1)
+    for ax, name in zip(axes.ravel(), panels, strict=True):
+        if not name:
+            ax.axis("off")
+            continue
         if name == "diff":
-            for key in SERIES:
+            for key in names:
                 sc = np.maximum.accumulate(np.abs(rb[key][ir]))
                 with np.errstate(divide="ignore", invalid="ignore"):
                     rel = np.abs(lm[key][il] - rb[key][ir]) / np.where(sc > 0, sc, np.nan)
@@ -503,7 +530,7 @@ def plot_histories(lm: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: flo
                 if f"{name}_se" in src:
                     se = src[f"{name}_se"][idx]
                     ax.fill_between(t, mu - 2 * se, mu + 2 * se, alpha=0.25)
-            ax.set_title(SERIES[name], fontsize=9)
+            ax.set_title({**SERIES, **BONDED_SERIES}[name], fontsize=9)
         ax.legend(fontsize=7)
         for tt, ls in marks:
             if tt is not None:

@@ -47,13 +47,13 @@ import numpy as np
 
 from dem.lammps.compare import (
     AGREE,
-    SERIES,
     compare_series,
     lammps_series,
     machine,
     perturbed,
     plot_histories,
     run_rockboost,
+    series_names,
     window_slices,
 )
 from dem.lammps.export import export_scene
@@ -86,7 +86,7 @@ def _floor(lm: dict[str, np.ndarray], rb: dict[str, np.ndarray], dt: float, t_im
     common, il, ir = np.intersect1d(lm["step"], rb["step"], return_indices=True)
     win = window_slices(common * dt, t_imp, t_thr)
     out = {}
-    for name in SERIES:
+    for name in series_names(lm, rb):
         band = 2.0 * np.sqrt(lm[f"{name}_se"][il] ** 2 + rb[f"{name}_se"][ir] ** 2)
         ref = np.abs(rb[name][ir])
         out[name] = {}
@@ -146,12 +146,12 @@ class EnsembleComparison:
             f"  {'series':<9}" + "".join(f"{w.replace('_', ' '):>34}" for w in WINDOWS),
             f"  {'':<9}" + "".join(f"{'L-R  control   2 SE  single':>34}" for _ in WINDOWS),
         ]
-        for name in SERIES:
+        for name in (k for k in d if k in f):
             cells = "".join(
                 f"{_pc(d[name][w]):>10}{_pc(c[name][w]):>9}{_pc(f[name][w]):>8}"
                 f"{_pc(self.single[name][w]):>7}" for w in WINDOWS)
             lines.append(f"  {name:<9}{cells}")
-        verdict = [f"{n} {'agrees' if self.agrees(n) else 'differs'}" for n in SERIES]
+        verdict = [f"{n} {'agrees' if self.agrees(n) else 'differs'}" for n in f]
         lines.append("through impact, within 2 %: " + ", ".join(verdict))
         sp = self.speed
         lines.append(f"speed (particle-steps/s, mean over members): LAMMPS {sp['lammps']:.4g} "
@@ -248,7 +248,7 @@ def compare_ensemble(scene: Scene, *, members: int = 32, perturbation: float = 1
         if progress is not None:
             progress(f"member {m + 1}/{members}: impact t = {t_imp:.6g} s, single-run p_x "
                      f"difference through impact {100 * singles[-1]['px']['through_impact']:.3g} %")
-    names = tuple(SERIES)
+    names = tuple(series_names(*lm_runs, *rb_runs))
     mean_l, mean_r = _mean_series(lm_runs, names), _mean_series(rb_runs, names)
     t_imp = float(np.mean(impacts))
     diffs = compare_series(mean_l, mean_r, scene.dt, t_imp)

@@ -12,7 +12,9 @@
 ``in.scene``
     The input script: ``units si``, ``dimension 2``, ``boundary m m p``, ``comm_modify vel
     yes``, ``pair_style gran/hooke/history`` (scene declares ``friction``) or ``gran/hooke``,
-    one ``fix wall/gran/region`` per terrain plane, ``fix gravity``, ``fix nve/sphere disc``
+    one ``fix wall/gran/region granular`` per terrain plane (the ``granular`` form: LAMMPS
+    22 Jul 2025's classic ``hooke/history`` wall arguments give about half the Coulomb
+    force of a sliding disk), ``fix gravity``, ``fix nve/sphere disc``
     (I = ½ m R², as rockboost), ``fix enforce2d``, rockboost's time step, skin and step
     count, and a thermo line at rockboost's output cadence with step, time, total
     momentum (``mass(g)·vcm(g)``), translational kinetic energy (``compute ke``),
@@ -37,10 +39,29 @@ restitution that LAMMPS's contacts then have.  Tangential: ``K_t = stiffness_rat
 
 Effects
 -------
-``gravity``, ``contact``, ``friction`` and ``terrain`` are exported.  ``stress_proxy`` is an
+``gravity``, ``contact``, ``friction``, ``terrain``, ``local_damping`` (``fix
+damping/cundall α α`` after gravity and the walls: ``F (1 − α sign(F·v))`` per component,
+rockboost's ``F − α |F| sign(v)``) and ``bonds`` are exported.  ``stress_proxy`` is an
 observable that does not act on the disks: it is listed under ``not_exported`` (the LAMMPS
 run has no stress proxy).  ``base_shaking`` moves the terrain and changes the dynamics: the
 export is refused.  Any other effect is refused (never dropped silently).
+
+Bonded scenes (LAMMPS's BPM package, :mod:`dem.lammps.bpm`)
+-----------------------------------------------------------
+With ``[effects.bonds]`` the export writes ``atom_style bpm/sphere``, the intact bonds in
+the data file's ``Bonds`` section and their ``bond_style bpm/rotational`` coefficients in
+``bonds.coeffs`` (one type per distinct bond, or ``bond_types`` bins), ``newton on off``,
+``special_bonds lj/coul 1 1 1`` with ``overlay/pair yes`` (the contact law acts between
+bonded disks, as in rockboost), ``fix nve/bpm/sphere disc`` and a thermo column
+``v_damage`` (fraction of the bonds broken, debonded joints included).  The contact law
+becomes ``pair_style granular`` (Hooke, ``damping coeff_restitution`` with each pair's own
+m*, so exact for polydisperse disks; ``limit_damping``; linear history tangential) and the
+walls ``coeff_restitution`` too.  Only the ``summed`` break criterion has a BPM equivalent:
+``pc2004`` and ``linearpbond`` are refused with a one-line :class:`SceneError`.  Where the
+laws differ (total-displacement vs incremental bond, the shear lever arm at the bond's
+midpoint, the signed normal term of BPM's criterion, break timing, the contact torque
+lever, local damping at zero velocity) is listed in :data:`dem.lammps.bpm.LAW_DIFFERENCES`,
+written to ``export.json`` and measured in ``docs/lammps.md``.
 
 Terrain
 -------
@@ -76,9 +97,17 @@ from typing import Any
 import numpy as np
 
 from dem.effects.base import SceneError
-from dem.kernel import SEG
+from dem.lammps.bpm import (
+    LAW_DIFFERENCES,
+    bond_coefficients,
+    check_bonds,
+    granular_pair_model,
+    granular_wall_model,
+)
 from dem.laws import damping_ratio, restitution
 from dem.scene import Scene
+from dem.tables import SEG
+from dem.terrain_geometry import wall_offsets
 
 __all__ = [
     "EXPORTED_EFFECTS",
@@ -93,7 +122,7 @@ __all__ = [
 ]
 
 #: Effects that the export reproduces in LAMMPS.
-EXPORTED_EFFECTS = ("gravity", "contact", "friction", "terrain")
+EXPORTED_EFFECTS = ("gravity", "contact", "friction", "terrain", "bonds", "local_damping")
 #: Observable-only effects: not exported, listed in ``export.json`` and printed.
 NOT_EXPORTED_OBSERVABLES = {
     "stress_proxy": "observable only (does not act on the disks): the LAMMPS run has no "
@@ -103,9 +132,6 @@ NOT_EXPORTED_OBSERVABLES = {
 REFUSED_EFFECTS = {
     "base_shaking": "moves the terrain (prescribed base acceleration), which changes the "
                     "dynamics; the export writes static walls only",
-    "bonds": "parallel bonds (Potyondy & Cundall) carry forces and moments between disks and "
-             "change the dynamics; LAMMPS 29 Sep 2021 has no bonded-particle granular model "
-             "(the BPM package came in later releases)",
 }
 #: Smallest turn angle (deg) of a concave terrain corner that the plane walls reproduce;
 #: a smaller one (a faceted arc) is exact only for overlaps below R (1 − cos θ) < 2 % R.
@@ -156,6 +182,23 @@ def lammps_density(mass: np.ndarray, radius: np.ndarray) -> np.ndarray:
 def _gamma(zeta: float, k: float, m_eff: float) -> float:
     """LAMMPS γ (1/s) of the dashpot ``2 ζ sqrt(m_eff k)``: ``2 ζ sqrt(k / m_eff)``."""
     return 2.0 * zeta * math.sqrt(k / m_eff)
+
+
+def _wall_model(kn: float, gamma_n: float, kt: float, mu: float) -> str:
+    """``fix wall/gran granular`` model: Hooke, dashpot ``m_i γ_n v_n`` clamped at F_n >= 0,
+    tangential spring with Coulomb cap and no tangential dashpot (rockboost's terrain).
+
+    The ``granular`` form is written rather than the classic ``hooke/history`` arguments: in
+    LAMMPS 22 Jul 2025 the classic wall form gives about half the Coulomb force of a sliding
+    disk (checked on ``rolling_disk``), while this form reproduces it to round-off.
+
+    Examples
+    --------
+    >>> _wall_model(1e7, 900.0, 2e6, 0.3)
+    'hooke 10000000 900 tangential linear_history 2000000 0 0.29999999999999999 damping mass_velocity limit_damping'
+    """
+    tang = (f"linear_history {_f(kt)} 0 {_f(mu)}" if mu > 0 else "linear_nohistory 0 0")
+    return f"hooke {_f(kn)} {_f(gamma_n)} tangential {tang} damping mass_velocity limit_damping"
 
 
 def _e_range(gamma: float, k: float, m_effs: list[float]) -> tuple[float, float]:
@@ -285,10 +328,12 @@ def terrain_planes(scene: Scene) -> tuple[list[dict[str, Any]], list[str]]:
     notes: list[str] = []
     # disks must all lie on the plane's side (a LAMMPS plane is one-sided)
     for s, row in enumerate(seg):
-        d = (p.x - row[0]) * nrm[s, 0] + (p.y - row[1]) * nrm[s, 1]
-        lam = (p.x - row[0]) * row[SEG["ux"]] + (p.y - row[1]) * row[SEG["uy"]]
-        near = (lam > -p.radius) & (lam < row[SEG["length"]] + p.radius)
-        if np.any(near & (d < -p.radius)):
+        # each disk's offset from its nearest point of the segment (the kernel's contact
+        # geometry): across the segment the signed distance, along it how far past an end
+        dx, dy = wall_offsets(p.x, p.y, seg, s)
+        d = dx * nrm[s, 0] + dy * nrm[s, 1]
+        past_end = dx * row[SEG["ux"]] + dy * row[SEG["uy"]]
+        if np.any((np.abs(past_end) < p.radius) & (d < -p.radius)):
             raise SceneError(
                 f"terrain part {names[s]!r} (segment {s}) has disks on both sides; a LAMMPS "
                 "wall/gran/region plane is one-sided: the terrain cannot be exported"
@@ -398,6 +443,7 @@ def terrain_planes(scene: Scene) -> tuple[list[dict[str, Any]], list[str]]:
 
 
 def _check_effects(scene: Scene) -> list[dict[str, str]]:
+    check_bonds(scene)
     not_exported = []
     for name in scene.effects:
         if name in EXPORTED_EFFECTS:
@@ -416,7 +462,8 @@ def _check_effects(scene: Scene) -> list[dict[str, str]]:
     return not_exported
 
 
-def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Export:
+def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False,
+                 bond_types: int | None = None) -> Export:
     """Write ``data.disks``, ``in.scene`` and ``export.json`` for a scene (module docstring).
 
     Parameters
@@ -427,6 +474,10 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
         Output folder (created).
     quiet : bool, optional
         Do not print the summary (warnings and what was not exported) to stdout.
+    bond_types : int, optional
+        Bonded scenes: at most this many BPM bond types (quantile bins with their members'
+        mean coefficients, :func:`dem.lammps.bpm.bond_coefficients`); default one type per
+        distinct bond (exact).
 
     Returns
     -------
@@ -467,7 +518,12 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
 
     # ------------------------------------------------------------------ laws
     med, mlo, mhi, equal = _reference_masses(scene)
-    pair = pair_law(scene) if "contact" in scene.effects else None
+    bonded = "bonds" in scene.effects and scene.bonds is not None and scene.bonds.n > 0
+    bc = bond_coefficients(scene, bond_types) if bonded else None
+    pair: dict[str, Any] | None = None
+    if "contact" in scene.effects:
+        pair = ({"style": "granular", **granular_pair_model(scene), "exact": True} if bonded
+                else pair_law(scene))
     if pair is not None and not pair["exact"]:
         lo, hi = pair["restitution_range"]
         warnings.append(
@@ -482,17 +538,20 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
         planes, notes = terrain_planes(scene)
         for k, pl in enumerate(planes):
             gn = _gamma(pl["zeta"], pl["kn"], med)
-            style = "hooke/history" if pl["mu"] > 0 else "hooke"
-            args = " ".join([_f(pl["kn"]), _f(pl["kt"]), _f(gn), "0.0", _f(pl["mu"]), "0",
-                             "limit_damping"])
-            elo, ehi = _e_range(gn, pl["kn"], [mlo, mhi])
-            if not equal:
+            if bonded:  # coeff_restitution: each disk's own mass, exact for any masses
+                args = granular_wall_model(pl["kn"], pl["zeta"], pl["kt"], pl["mu"],
+                                           f"terrain part {'/'.join(pl['parts'])}")
+                elo = ehi = pl["restitution"]
+            else:
+                args = _wall_model(pl["kn"], gn, pl["kt"], pl["mu"])
+                elo, ehi = _e_range(gn, pl["kn"], [mlo, mhi])
+            if not equal and not bonded:
                 warnings.append(
                     f"POLYDISPERSE: wall {k} ({'/'.join(pl['parts'])}) gamma_n set for the median "
                     f"mass {med:.6g} kg: LAMMPS wall restitution ranges over [{elo:.4f}, "
                     f"{ehi:.4f}] instead of {pl['restitution']:.4f}"
                 )
-            walls.append({**pl, "id": f"w{k}", "style": style, "args": args, "gamma_n": gn,
+            walls.append({**pl, "id": f"w{k}", "style": "granular", "args": args, "gamma_n": gn,
                           "gamma_t": 0.0, "m_eff": med, "restitution_range": [elo, ehi]})
     elif scene.terrain:
         not_exported.append({"effect": "terrain geometry", "reason": "effects.terrain is not "
@@ -509,13 +568,17 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
 
     # ------------------------------------------------------------------ data file
     rho_l = lammps_density(mass, p.radius)
+    head = [f"{n} atoms", f"{len(keys)} atom types"]
+    if bc is not None:
+        head += [f"{len(bc.i)} bonds", f"{bc.n_types} bond types"]
     lines = [f"LAMMPS data file: rockboost scene {scene.name} (dem.lammps.export; "
-             f"hash {scene.content_hash()[:12]})", "",
-             f"{n} atoms", f"{len(keys)} atom types", "",
+             f"hash {scene.content_hash()[:12]})", "", *head, "",
              f"{_f(box[0])} {_f(box[1])} xlo xhi", f"{_f(box[2])} {_f(box[3])} ylo yhi",
-             f"{_f(-rmax)} {_f(rmax)} zlo zhi", "", "Atoms # sphere", ""]
+             f"{_f(-rmax)} {_f(rmax)} zlo zhi", "",
+             "Atoms # bpm/sphere" if bonded else "Atoms # sphere", ""]
+    mol = "1 " if bonded else ""  # bpm/sphere: id molecule type diameter density x y z
     for i in range(n):
-        lines.append(f"{i + 1} {types[i]} {_f(2.0 * p.radius[i])} {_f(rho_l[i])} "
+        lines.append(f"{i + 1} {mol}{types[i]} {_f(2.0 * p.radius[i])} {_f(rho_l[i])} "
                      f"{_f(p.x[i])} {_f(p.y[i])} 0")
     vx = np.where(p.mobile, p.vx, 0.0)
     vy = np.where(p.mobile, p.vy, 0.0)
@@ -523,6 +586,15 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
     lines += ["", "Velocities", ""]
     for i in range(n):
         lines.append(f"{i + 1} {_f(vx[i])} {_f(vy[i])} 0 0 0 {_f(w[i])}")
+    if bc is not None:
+        lines += ["", "Bonds", ""]
+        lines += [f"{k + 1} {t} {a + 1} {b + 1}"
+                  for k, (t, a, b) in enumerate(zip(bc.types, bc.i, bc.j, strict=True))]
+        coeff_lines = ["# bpm/rotational bond_coeff per type: K_r K_s K_t K_b F_rc F_sc T_tc "
+                       "T_bc gamma_n gamma_s gamma_r gamma_t (SI), from rockboost's bonds"]
+        coeff_lines += [f"bond_coeff {t + 1} " + " ".join(_f(v) for v in row)
+                        for t, row in enumerate(bc.coeffs)]
+        (out / "bonds.coeffs").write_text("\n".join(coeff_lines) + "\n")
     data_path = out / "data.disks"
     data_path.write_text("\n".join(lines) + "\n")
 
@@ -539,37 +611,59 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
         "variable  final  index final.dump",
         "units     si",
         "dimension 2",
-        "atom_style sphere",
+        f"atom_style {'bpm/sphere' if bonded else 'sphere'}",
         "boundary  m m p",
-        "newton    on",
-        "comm_modify vel yes",
-        "read_data data.disks",
+        # BPM bonds that can break need every bond on both disks' ranks (newton bond off)
+        "newton    on off" if bonded else "newton    on",
+        f"comm_modify vel yes cutoff {_f(4.0 * rmax + 2.0 * scene.skin)}" if bonded
+        else "comm_modify vel yes",
+        *(["# the contact law acts between bonded disks too (as in rockboost): weights 1 1 1",
+           "special_bonds lj/coul 1.0 1.0 1.0"] if bonded else []),
+        "read_data data.disks" + (" extra/special/per/atom 4" if bonded else ""),
+        *(["bond_style bpm/rotational overlay/pair yes smooth no break yes",
+           "include   bonds.coeffs"] if bonded else []),
         f"group     {mob} type {' '.join(map(str, mobile_types))}" if mobile_types
         else f"group     {mob} empty",
     ]
     for (gid, is_mob), t in type_of.items():
         L.append(f"group     g_{gnames.get(gid, gid)}{'' if is_mob else '_fixed'} type {t}")
     L += [f"neighbor  {_f(scene.skin)} bin", "neigh_modify delay 0 every 1 check yes"]
-    if pair is not None:
+    if pair is not None and bonded:
+        L += [f"# Hooke k_n; damping coeff_restitution with the unclamped-equivalent e = "
+              f"{pair['e_lammps']:.17g} of rockboost's zeta = {pair['zeta']:.17g} (each pair's "
+              "own m*), limit_damping; tangential k_t, x_gamma_t, mu",
+              "pair_style granular", f"pair_coeff * * {pair['model']}"]
+    elif pair is not None:
         L += [f"# k_n, k_t, gamma_n = 2 zeta sqrt(k_n/m_eff) with m_eff = {pair['m_eff']:.17g} "
               f"(zeta = {pair['zeta']:.17g} from e = {pair['restitution']:.17g}, clamped law), "
               "gamma_t, xmu, dampflag",
               f"pair_style {pair['style']} {pair['args']}", "pair_coeff * *"]
     else:
         L += ["pair_style zero 1.0", "pair_coeff * *"]
-    L += [f"timestep  {_f(scene.dt)}", f"fix       integ {mob} nve/sphere disc"]
+    integ = "nve/bpm/sphere disc" if bonded else "nve/sphere disc"
+    L += [f"timestep  {_f(scene.dt)}", f"fix       integ {mob} {integ}"]
     if g > 0:
         L.append(f"fix       grav {mob} gravity {_f(g)} vector 0 -1 0")
     for wl in walls:
         (px, py), (nx, ny) = wl["point"], wl["normal"]
+        meff = "each disk's m_i" if bonded else f"m_i = {wl['m_eff']:.17g}"
         L += [f"# wall {wl['id']}: terrain {'/'.join(wl['parts'])} (segments {wl['segments']}), "
-              f"e = {wl['restitution']:.17g}, m_eff = m_i = {wl['m_eff']:.17g}, no tangential "
-              "dashpot",
+              f"e = {wl['restitution']:.17g}, m_eff = {meff}, no tangential dashpot",
               f"region    {wl['id']} plane {_f(px)} {_f(py)} 0 {_f(nx)} {_f(ny)} 0 units box",
-              f"fix       {wl['id']} all wall/gran/region {wl['style']} {wl['args']} "
+              f"fix       {wl['id']} all wall/gran/region granular {wl['args']} "
               f"region {wl['id']}"]
-    L += ["fix       e2d all enforce2d",
-          f"compute   ke {mob} ke",
+    L.append("fix       e2d all enforce2d")
+    if "local_damping" in scene.effects:
+        a = scene.effects["local_damping"].values["alpha"]
+        L += ["# Cundall local damping on the total force and torque (the last force fix)",
+              f"fix       ldamp {mob} damping/cundall {_f(a)} {_f(a)}"]
+    thermo_extra = ""
+    if bc is not None:
+        L += ["compute   nb all nbond/atom",
+              "compute   nbsum all reduce sum c_nb",
+              f"variable  damage equal ({bc.n_total}-c_nbsum/2)/{bc.n_total}"]
+        thermo_extra = " v_damage"
+    L += [f"compute   ke {mob} ke",
           "compute   om all property/atom omegaz radius mass",
           "variable  erot_a atom 0.25*c_om[3]*c_om[2]*c_om[2]*c_om[1]*c_om[1]  # disc: I = m R^2/2",
           f"compute   erot {mob} reduce sum v_erot_a",
@@ -578,7 +672,7 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
           f"variable  px equal mass({mob})*vcm({mob},x)",
           f"variable  py equal mass({mob})*vcm({mob},y)",
           "variable  ker equal c_erot",
-          "thermo_style custom step time v_px v_py c_ke v_ker c_cavg atoms",
+          f"thermo_style custom step time v_px v_py c_ke v_ker c_cavg atoms{thermo_extra}",
           "thermo_modify norm no lost ignore flush yes format float %.17g",
           f"thermo    {per}",
           'if "${bal} > 0" then "balance 1.0 shift xy 20 1.0"',
@@ -625,6 +719,27 @@ def export_scene(scene: Scene, out: str | Path, *, quiet: bool = False) -> Expor
         "not_exported": not_exported, "warnings": warnings,
         "lammps_version_required": "29 Sep 2021 or newer (limit_damping)",
     }
+    if "local_damping" in scene.effects:
+        manifest["local_damping"] = {
+            "alpha": scene.effects["local_damping"].values["alpha"],
+            "lammps": "fix damping/cundall alpha alpha (force and torque), after gravity and "
+                      "walls: F (1 - alpha sign(F v)) per component, as rockboost's "
+                      "F - alpha |F| sign(v)"}
+    if bc is not None:
+        manifest["bonds"] = {
+            "style": "bpm/rotational overlay/pair yes smooth no break yes",
+            "n_bonds": int(len(bc.i)), "n_total": bc.n_total,
+            "n_broken_at_start": bc.n_total - int(len(bc.i)), "n_types": bc.n_types,
+            "max_coefficient_deviation": bc.max_deviation,
+            "coefficients": "K_r = k_n, K_s = k_s, K_b = K_t = k_m, F_rc = sigma_t A, F_sc = c A, "
+                            "T_bc = sigma_t I / Rbar, T_tc = 1e300 (no twist in 2D), no bond "
+                            "damping; file bonds.coeffs",
+            "criterion": "summed", "damage": "v_damage = (n_total - intact) / n_total"}
+        manifest["files"]["bond_coeffs"] = "bonds.coeffs"
+        manifest["thermo_columns"]["v_damage"] = "fraction of the bonds broken"
+        manifest["law_differences"] = list(LAW_DIFFERENCES)
+        manifest["lammps_version_required"] = ("a build with the BPM package and fix "
+                                               "damping/cundall (e.g. PyPI's lammps, 22 Jul 2025)")
     manifest_path = out / "export.json"
     manifest_path.write_text(json.dumps(manifest, indent=2, default=float))
     if not quiet:

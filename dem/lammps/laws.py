@@ -1,7 +1,7 @@
 """Contact-law conversions between rockboost and LAMMPS granular styles.
 
-rockboost (MODEL.md §7) sets a linear normal spring ``k_n`` and a normal dashpot
-``c_n = 2 ζ sqrt(m* k_n)`` from a restitution ``e`` through
+rockboost (docs/model.md#damping-from-restitution) sets a linear normal spring ``k_n`` and a normal
+dashpot ``c_n = 2 ζ sqrt(m* k_n)`` from a restitution ``e`` through
 ``ζ = −ln e / sqrt(π² + ln² e)``, and **clamps** the normal force at ``F_n ≥ 0``.
 LAMMPS writes the same linear law with its own parameters and conventions:
 
@@ -40,7 +40,8 @@ The restitution of a clamped contact differs from the textbook value
 contact ends when the force, not the overlap, returns to zero; solving the damped
 oscillator gives ``e = exp(−2ζ arccos(ζ) / sqrt(1−ζ²))`` (``arccosh`` for ζ > 1; Thornton
 et al. 2013), computed here both in closed form and by integrating the ODE
-(:func:`restitution_with_clamp`).  For e = 0.5 set with MODEL.md's ζ, a clamped contact
+(:func:`restitution_with_clamp`).  For e = 0.5 set with the textbook ζ
+(docs/model.md#damping-from-restitution), a clamped contact
 rebounds with 0.550, 10 % above e; :func:`damping_ratio_for_clamped_restitution` gives the
 ζ that a clamped law needs to reproduce e.
 
@@ -134,7 +135,7 @@ def damping_ratio_from_restitution(restitution: ArrayLike) -> float | np.ndarray
     """Damping ratio ζ of a linear spring-dashpot from its (unclamped) restitution.
 
     ``ζ = −ln e / sqrt(π² + ln² e)``, the inverse of ``e = exp(−ζπ/sqrt(1−ζ²))``
-    (MODEL.md §7).  Valid for the *unclamped* force; see
+    (docs/model.md#damping-from-restitution).  Valid for the *unclamped* force; see
     :func:`damping_ratio_for_clamped_restitution` for a force clamped at ``F_n ≥ 0``.
 
     Parameters
@@ -425,9 +426,9 @@ def damping_coefficient_from_restitution(
 ) -> float | np.ndarray:
     """Normal dashpot ``c_n = 2 ζ sqrt(m* k_n)`` for a restitution e, mass/time.
 
-    ``ζ = ζ(e) = −ln e / sqrt(π² + ln² e)`` (MODEL.md §7, e is the unclamped law's) or,
-    with ``clamp=True``, :func:`damping_ratio_for_clamped_restitution` (e is what the
-    clamped contact rebounds with -- rockboost's ``dem.laws`` convention).  This is also
+    ``ζ = ζ(e) = −ln e / sqrt(π² + ln² e)`` (docs/model.md#damping-from-restitution, e is the
+    unclamped law's) or, with ``clamp=True``, :func:`damping_ratio_for_clamped_restitution` (e is
+    what the clamped contact rebounds with -- rockboost's ``dem.laws`` convention).  This is also
     LAMMPS ``pair granular ... damping velocity``'s ``η_n0``.
 
     Parameters
@@ -571,9 +572,9 @@ def contact_time(
 ) -> float | np.ndarray:
     """Duration of a linear spring-dashpot contact, ``t_c = π / sqrt(k/m* − (c/2m*)²)``.
 
-    ``c = 2 ζ(e) sqrt(m* k)`` as in MODEL.md §7, so ``t_c = π / (ω0 sqrt(1 − ζ²))`` with
-    ``ω0 = sqrt(k/m*)``: the time for the overlap to return to zero (unclamped force, e the
-    unclamped law's restitution).  With ``clamp=True``, e is the restitution of a contact
+    ``c = 2 ζ(e) sqrt(m* k)`` as in docs/model.md#damping-from-restitution, so ``t_c = π / (ω0
+    sqrt(1 − ζ²))`` with ``ω0 = sqrt(k/m*)``: the time for the overlap to return to zero (unclamped
+    force, e the unclamped law's restitution).  With ``clamp=True``, e is the restitution of a contact
     clamped at F_n >= 0 (ζ from :func:`damping_ratio_for_clamped_restitution`, as
     ``dem.laws``) and the result is the time until the clamped force returns to zero,
     :func:`clamped_contact_duration` ``/ ω0``.  (``boost.materials.contact_time`` is the

@@ -1,9 +1,14 @@
 """Run LAMMPS and read its log: loop times, thermo tables, timing breakdown, version.
 
-The binary is found through the environment variable ``ROCKBOOST_LMP`` or on ``PATH``
-(``lmp``, ``lmp_mpi``, ``lmp_serial``); install it with ``apt-get install -y lammps``
-(Debian's build: binary ``lmp`` with the GRANULAR package, OpenMPI).  Parsing is pure
-Python and needs no LAMMPS: :func:`parse_log` reads any log written by ``lmp -log``.
+The binary is found through the environment variable ``ROCKBOOST_LMP``, on ``PATH``
+(``lmp``, ``lmp_mpi``, ``lmp_serial``) or in this Python's scripts folder.  Install it with
+``pip install rockboost[lammps]`` (``lammps`` and ``mpich`` from PyPI: LAMMPS 22 Jul 2025 with
+the GRANULAR, BPM and OPENMP packages, its ``lmp`` and MPICH's ``mpiexec`` in the scripts
+folder) or ``apt-get install -y lammps`` (Debian's 29 Sep 2021 build: GRANULAR, no BPM,
+OpenMPI).  ``mpirun`` is taken from the folder of the ``lmp`` found when one is there (an
+``lmp`` linked to MPICH needs MPICH's launcher), and its options follow its flavour
+(:func:`mpi_flavour`).  Parsing is pure Python and needs no LAMMPS: :func:`parse_log` reads
+any log written by ``lmp -log``.
 
 Examples
 --------
@@ -24,12 +29,14 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import re
 import shutil
 import signal
 import subprocess
+import sysconfig
 import tempfile
 import time
 from collections.abc import Iterator, Mapping
@@ -48,6 +55,9 @@ __all__ = [
     "LammpsRun",
     "find_lmp",
     "find_mpirun",
+    "mpi_flavour",
+    "mpirun_args",
+    "lammps_packages",
     "run_lammps",
     "parse_log",
     "parse_dump",
@@ -58,8 +68,9 @@ __all__ = [
 ]
 
 INSTALL_HINT = (
-    "install LAMMPS with `apt-get install -y lammps` (Debian/Ubuntu: binary `lmp`, GRANULAR "
-    "package, OpenMPI), or point the environment variable ROCKBOOST_LMP at an lmp binary"
+    "install LAMMPS with `pip install rockboost[lammps]` (PyPI's lammps + mpich: GRANULAR and "
+    "BPM) or `apt-get install -y lammps` (Debian: GRANULAR only), or point the environment "
+    "variable ROCKBOOST_LMP at an lmp binary"
 )
 
 #: The contact laws, time step and neighbour settings fixed inside ``in.kink2d``
@@ -483,11 +494,17 @@ def _executable(path: str) -> str | None:
     return p if p and os.access(p, os.X_OK) else None
 
 
+def _scripts_dir() -> Path:
+    """This Python's scripts folder (where ``pip install lammps mpich`` puts ``lmp``)."""
+    return Path(sysconfig.get_path("scripts"))
+
+
 def find_lmp() -> str | None:
     """Path of the LAMMPS binary, or None.
 
     ``ROCKBOOST_LMP`` (a path or a command name) wins when set; otherwise the first of
-    ``lmp``, ``lmp_mpi``, ``lmp_serial`` on ``PATH``.
+    ``lmp``, ``lmp_mpi``, ``lmp_serial`` on ``PATH``, then ``lmp`` in this Python's scripts
+    folder (PyPI's ``lammps`` package, found also when that folder is not on ``PATH``).
 
     Returns
     -------
@@ -508,11 +525,16 @@ def find_lmp() -> str | None:
         p = _executable(name)
         if p:
             return p
-    return None
+    return _executable(str(_scripts_dir() / "lmp"))
 
 
-def find_mpirun() -> str | None:
-    """Path of ``mpirun`` (``ROCKBOOST_MPIRUN`` or ``mpirun``/``mpiexec`` on PATH), or None.
+def find_mpirun(lmp: str | None = None) -> str | None:
+    """Path of the MPI launcher, or None.
+
+    ``ROCKBOOST_MPIRUN`` wins when set; otherwise ``mpiexec``/``mpirun`` in the folder of
+    the LAMMPS binary (``lmp``, default :func:`find_lmp`, with links resolved as far as a
+    folder holding a launcher) — the launcher of the MPI that binary was built with — and
+    else ``mpirun``/``mpiexec`` on ``PATH``.
 
     Examples
     --------
@@ -523,7 +545,84 @@ def find_mpirun() -> str | None:
     env = os.environ.get("ROCKBOOST_MPIRUN")
     if env:
         return _executable(env)
+    exe = lmp or find_lmp()
+    if exe:
+        for folder in dict.fromkeys((Path(exe).parent, Path(exe).resolve().parent)):
+            for name in ("mpiexec", "mpirun"):
+                p = _executable(str(folder / name))
+                if p:
+                    return p
     return _executable("mpirun") or _executable("mpiexec")
+
+
+@functools.lru_cache(maxsize=8)
+def mpi_flavour(mpirun: str) -> str:
+    """``"openmpi"``, ``"mpich"`` (Hydra, also Intel MPI) or ``"unknown"``, from
+    ``mpirun --version``.
+
+    Examples
+    --------
+    >>> mpi_flavour("/nonexistent/mpirun")
+    'unknown'
+    """
+    try:
+        out = subprocess.run([mpirun, "--version"], capture_output=True, text=True,
+                             timeout=30, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    text = (out.stdout + out.stderr).lower()
+    if "open mpi" in text or "open-mpi" in text or "openrte" in text:
+        return "openmpi"
+    if "hydra" in text or "mpich" in text or "intel(r) mpi" in text:
+        return "mpich"
+    return "unknown"
+
+
+def mpirun_args(mpirun: str, np: int) -> list[str]:
+    """The launcher's command prefix for ``np`` ranks, one rank per core.
+
+    Open MPI: ``--allow-run-as-root --oversubscribe -np N --bind-to core``; MPICH (Hydra):
+    ``-n N -bind-to core``; another launcher: ``-np N``.
+
+    Examples
+    --------
+    >>> mpirun_args("/nonexistent/mpirun", 2)
+    ['/nonexistent/mpirun', '-np', '2']
+    """
+    flavour = mpi_flavour(mpirun)
+    if flavour == "openmpi":
+        return [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(int(np)),
+                "--bind-to", "core"]
+    if flavour == "mpich":
+        return [mpirun, "-n", str(int(np)), "-bind-to", "core"]
+    return [mpirun, "-np", str(int(np))]
+
+
+@functools.lru_cache(maxsize=8)
+def lammps_packages(lmp: str) -> tuple[str, str | None]:
+    """The installed packages and the version of a LAMMPS binary, from ``lmp -h``.
+
+    Returns
+    -------
+    (str, str or None)
+        The "Installed packages" list as one space-separated string, and the version
+        (e.g. ``"22 Jul 2025 - Update 4"``), None where ``lmp -h`` printed none.
+
+    Examples
+    --------
+    >>> lammps_packages("/nonexistent/lmp")
+    ('', None)
+    """
+    try:
+        out = subprocess.run([lmp, "-h"], capture_output=True, text=True, timeout=60,
+                             check=False, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    except (OSError, subprocess.SubprocessError):
+        return "", None
+    text = out.stdout
+    m = re.search(r"Molecular Massively Parallel Simulator - (.+)", text)
+    version = m.group(1).strip() if m else None
+    pk = re.search(r"Installed packages:\s*\n(.*?)(?:\n\s*\n|\Z)", text, re.S)
+    return (" ".join(pk.group(1).split()) if pk else ""), version
 
 
 _VARNAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -570,8 +669,8 @@ def run_lammps(
 ) -> LammpsRun:
     """Run ``lmp -in INPUT -var k v ... -log LOG -screen none`` and parse its log.
 
-    With ``np > 1`` the command runs under ``mpirun --allow-run-as-root --oversubscribe
-    -np N --bind-to core`` (OpenMPI options).  ``OMP_NUM_THREADS=1`` is set.
+    With ``np > 1`` the command runs under :func:`find_mpirun`'s launcher with
+    :func:`mpirun_args` (one rank per core).  ``OMP_NUM_THREADS=1`` is set.
 
     Parameters
     ----------
@@ -629,15 +728,14 @@ def run_lammps(
             raise ValueError(f"bad LAMMPS variable name {name!r}")
         args += ["-var", str(name), *_var_value(str(name), value)]
     if np > 1:
-        mpi = find_mpirun()
+        mpi = find_mpirun(exe)
         if mpi is None:
             raise LammpsNotFound(
-                f"mpirun not found (needed for np={np}): install OpenMPI with "
-                "`apt-get install -y openmpi-bin` (comes with `apt-get install -y lammps`), "
-                "or set ROCKBOOST_MPIRUN"
+                f"mpirun not found (needed for np={np}): `pip install mpich` (with PyPI's "
+                "lammps) or `apt-get install -y openmpi-bin` (with Debian's lammps), or set "
+                "ROCKBOOST_MPIRUN"
             )
-        args = [mpi, "--allow-run-as-root", "--oversubscribe", "-np", str(int(np)),
-                "--bind-to", "core", *args]
+        args = [*mpirun_args(mpi, int(np)), *args]
     env = dict(os.environ, OMP_NUM_THREADS="1")
 
     with contextlib.ExitStack() as stack:

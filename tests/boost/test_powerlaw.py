@@ -229,3 +229,65 @@ def test_other_bad_inputs():
         population_boost_ratio(91, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 2.0)
     with pytest.raises(ValueError, match="restitution"):
         population_boost_ratio(70, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 2.0, restitution=1.5)
+
+
+def mp_cdf(m, alpha, c, C, weight):
+    """CDF (m**p - c**p)/(C**p - c**p) of the density ~ m**(p-1), at 50 digits."""
+    with mp.workdps(50):
+        m, a, c, C = (mp.mpf(float(x)) for x in (m, alpha, c, C))
+        p = -a if weight == "number" else 1 - a
+        m = min(max(m, c), C)
+        if p == 0:
+            return mp.log(m / c) / mp.log(C / c)
+        return (m**p - c**p) / (C**p - c**p)
+
+
+CDF_ALPHAS = [-200.0, -50.0, -20.5, -5.0, -1.0, -1e-9, 0.0, 1e-9, 1.0, 1.0 + 1e-9, 5.0, 20.0,
+              50.0, 200.0]
+
+
+@pytest.mark.parametrize("weight", ["number", "mass"])
+@pytest.mark.parametrize("alpha", CDF_ALPHAS)
+def test_cdf_matches_mpmath_large_exponents_wide_ranges(alpha, weight):
+    """Finite, in [0, 1] and within 16 eps (1 + |p| L) relative of a 50-digit reference.
+
+    |alpha| up to 200 and mass ranges C/c up to 1e12 (the former formula, a ratio of two
+    power integrals, overflowed to inf/inf = NaN there).  ``16 eps |p| L`` is the conditioning of
+    ``exp(p ln m)`` itself; no tolerance is looser than that.
+    """
+    p = -alpha if weight == "number" else 1.0 - alpha
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for c in (1e-6, 1.0, 1e3):
+            for ratio in (1.0 + 1e-9, 10.0, 1e6, 1e12):
+                C = c * ratio
+                m = np.concatenate([[c, c * (1 + 1e-15), np.nextafter(C, 0.0), C],
+                                    c * ratio ** np.linspace(0.0, 1.0, 9)])
+                got = fragment_mass_cdf(m, alpha, c, C, weight=weight)
+                assert np.all(np.isfinite(got)) and np.all((got >= 0) & (got <= 1))
+                tol_rel = 16 * np.finfo(float).eps * (1 + abs(p) * np.log(ratio))
+                for mi, gi in zip(m, got, strict=True):
+                    ref = mp_cdf(mi, alpha, c, C, weight)
+                    assert abs(mp.mpf(float(gi)) - ref) <= tol_rel * ref + 1e-300, (c, ratio, mi)
+
+
+def test_cdf_extreme_exponents_finite_and_monotone():
+    m = np.geomspace(1e-12, 1.0, 50)
+    for alpha in (-1e300, -1e6, 1e6, 1e300):
+        for weight in ("number", "mass"):
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                F = fragment_mass_cdf(m, alpha, 1e-12, 1.0, weight=weight)
+            assert np.all(np.isfinite(F)) and np.all(np.diff(F) >= 0)
+            assert F[0] == 0.0 and F[-1] == 1.0
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: truncated_power_integral(200.0, 1.0, 1e12), "truncated_power_integral"),
+    (lambda: powerlaw_moment(0, 1.0, -300.0, 1.0, 0.0, 1.0, 1e6), "powerlaw_moment"),
+    (lambda: fragment_count(1.0, 200.0, 1e-12, 1.0), "fragment_count"),
+])
+def test_overflowing_results_refused(call, name):
+    """A value beyond 1.8e308 is a clear ValueError, not inf (nor NaN downstream)."""
+    with pytest.raises(ValueError, match=name):
+        call()

@@ -36,7 +36,7 @@ restitutions = st.floats(0.0, 1.0)
 
 def _cos_deg(slope):
     """cos(beta) exactly as boost.sectors computes it."""
-    return np.sin(np.deg2rad(90.0 - np.asarray(slope, float)))
+    return sectors._slope_trig(np.asarray(slope, float))[1]
 
 
 def mp_boost_ratio(slope, v, u, mf=1.0, eps=0.0, dps=50):
@@ -370,8 +370,9 @@ def test_lab_frame_mc_reproducible():
 def test_lab_frame_exact_matches_mpmath():
     """End to end, 50-digit reference at the same binary inputs: rel <= 1e-12 for r <= 0.999.
 
-    Closer to r = 1 the *problem* is ill-conditioned in U_x (I ~ (1 - r)^(3/2)): the rounding
-    of U_x = U cos(beta) alone moves the answer; the algorithm itself is checked there below.
+    Closer to r = 1 the *problem* is ill-conditioned in U_x (I ~ cos(beta) (1 - r), condition
+    number ~ 1/(1 - r)): the rounding of U_x = U cos(beta) alone moves the answer; the algorithm
+    itself is checked there below.
     """
     b, v, u = _lab_cases()
     r = u * _cos_deg(b) / v
@@ -455,9 +456,61 @@ def test_lab_frame_mass_fraction_linear():
 
 def test_return_error_structure():
     ex = boost.lab_frame_boost_ratio(60.0, 40.0, 20.0, return_error=True)
-    assert isinstance(ex, BoostEstimate) and ex.error == 0.0
+    # exact: only the propagated rounding of the inputs, a few ulps far from r = 1
+    assert isinstance(ex, BoostEstimate) and 0.0 < ex.error <= 1e-14 * ex.value
     value, err = boost.lab_frame_boost_ratio(60.0, 40.0, 20.0, method="quad", return_error=True)
     assert value == pytest.approx(float(ex.value), rel=1e-12) and 0.0 <= err < 1e-12
+
+
+def _closing_sector_grid():
+    """(slope, v, U) with 1 - r from 0.5 down to 1e-15, slopes from 1e-3 to 90 - 1e-9 deg."""
+    out = []
+    for b in (1e-3, 3.0, 30.0, 45.0, 60.0, 70.0, 85.0, 89.9, 90.0 - 1e-9):
+        u = 20.0
+        ux = u * float(_cos_deg(b))
+        for d in (0.5, 1e-1, 1e-3, 1e-5, 1e-7, 1e-9, 1e-11, 1e-13, 1e-15):
+            v = ux * (1.0 + d)
+            if v > ux:
+                out.append((b, v, u))
+    return out
+
+
+@pytest.mark.parametrize("method, points", [("exact", True), ("quad", True), ("quad", False)])
+def test_reported_error_bounds_actual_error_as_sector_closes(method, points):
+    """|value - B| <= error against a 50-digit B at the same float inputs, for 1 - r -> 1e-15.
+
+    quad's own estimate was ~1e-14 relative there while its actual error reached 1e-3 (the
+    rounding of U_x = U cos(beta) alone, amplified by ~1/(1 - r)); with quad_points=False it can
+    also miss the thin sector entirely.  The bound is also not vacuous: far from r = 1 it is
+    below 1e-12 relative (quad with its points).
+    """
+    for b, v, u in _closing_sector_grid():
+        est = boost.lab_frame_boost_ratio(b, v, u, 0.3, method=method, quad_points=points,
+                                          return_error=True)
+        ref = mp_lab_boost(b, v, u, eps=0.3)
+        actual = abs(mp.mpf(float(est.value)) - ref)
+        assert actual <= est.error, (b, v, u, float(actual), float(est.error))
+        r = u * float(_cos_deg(b)) / v
+        if points and r < 0.7:
+            assert est.error <= 1e-12 * float(ref)
+
+
+def test_exact_zero_at_sixty_degrees():
+    """v = U cos(60 deg) = U/2 holds exactly: B = 0 exactly (was 1.2242e-17, from
+    sin(deg2rad(30)) = 0.49999999999999994); by Niven's theorem 0, 30, 60, 90 deg are the only
+    angles with rational sine/cosine, i.e. the only ones where such an equality can hold."""
+    for method in ("exact", "quad", "mc"):
+        assert float(boost.lab_frame_boost_ratio(60.0, 10.0, 20.0, method=method, rng=0)) == 0.0
+    s, c = sectors._slope_trig(np.array([0.0, 30.0, 60.0, 90.0]))
+    assert (s[0], s[1], s[3]) == (0.0, 0.5, 1.0) and (c[0], c[2], c[3]) == (1.0, 0.5, 0.0)
+    assert float(sectors._one_minus_sin(np.asarray(30.0))) == 0.5
+    # the Numba kernel (large inputs) uses the same exact values
+    big = np.full(5000, 60.0)
+    assert boost.boost_ratio(big, 10.0, 20.0) == pytest.approx(
+        float(boost.boost_ratio(60.0, 10.0, 20.0)), rel=4e-16)
+    assert np.all(boost.lab_frame_boost_ratio(big, 10.0, 20.0) == 0.0)
+    assert float(boost.boost_ratio(60.0, 10.0, 20.0)) == pytest.approx(
+        float(mp_boost_ratio(60.0, 10.0, 20.0)), rel=2e-16)
     assert isinstance(boost.lab_frame_boost_ratio(60.0, 40.0, 20.0, method="mc", n_samples=10),
                       np.floating)
 
@@ -476,7 +529,7 @@ def test_sector_boundaries_bound_the_interacting_angles(b, r, u, g):
     wn = wx * math.sin(beta) + wy * math.cos(beta)
     if min(abs(g - gb), abs(g - gc)) < 1e-9:
         return
-    # MODEL.md's definition: direction of w in [pi - beta, 3 pi/2) and w . n < 0
+    # docs/model.md#lab-frame-model definition: direction of w in [pi - beta, 3 pi/2) and w . n < 0
     phi = math.atan2(wy, wx) % (2 * math.pi)
     hits = (math.pi - beta <= phi < 1.5 * math.pi) and wn < 0
     assert hits == (gb < g < gc)
@@ -484,7 +537,7 @@ def test_sector_boundaries_bound_the_interacting_angles(b, r, u, g):
 
 def test_sector_boundaries_empty_when_slow():
     gb, gc = lab_frame_sector_boundaries(60.0, 5.0, 20.0)   # v < U_x = 10
-    assert np.isnan(gb) and np.isnan(gc)
+    assert gb == gc == math.pi      # empty sector: the common limit as r -> 1, not NaN
 
 
 def test_quad_without_points_runs_quietly():

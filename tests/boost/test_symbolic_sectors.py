@@ -123,7 +123,7 @@ def test_momentum_gain_expr_matches_numeric():
 # lab-frame model (ours)
 # --------------------------------------------------------------------------------------------
 def test_direction_condition_equivalent_to_simple_condition():
-    """MODEL.md's 'direction in [pi - beta, 3pi/2) and w.n < 0' == 'w_x < 0 and w.n < 0'."""
+    """docs/model.md#lab-frame-model: 'direction in [pi - beta, 3pi/2) and w.n < 0' == 'w_x < 0 and w.n < 0'."""
     c = sy.lab_frame_conditions()
     args = (beta, v, U, gamma)
     full = sp.lambdify(args, c["interacts"], "numpy")

@@ -118,3 +118,50 @@ def test_critical_bad_inputs():
         critical_slope_deg(1.0, 1.0, -1.0)
     with pytest.raises(ValueError, match="horizontal_speed"):
         critical_slope_deg(0.0, 1.0, 1.0)
+
+
+def test_exactly_at_critical_angle_never_fragmented_huge_mass_ratio():
+    """beta = critical_slope_deg(U, M, f) to the last bit: K = 0, not fragmented -- always.
+
+    With M/M2 up to 1e15 the former difference tan(beta)^2 - 2f/(MU^2) had either sign at the
+    boundary (rounding of the degree round trip) and sqrt(M/M2) made that a visible K in ~40 %
+    of such cases.  One ulp above, the block fragments with K > 0.
+    """
+    rng = np.random.default_rng(2024)
+    n = 2000
+    U = 10.0 ** rng.uniform(-1, 2.5, n)
+    M = 10.0 ** rng.uniform(0, 9, n)
+    M2 = M * 10.0 ** rng.uniform(-15, 0, n)
+    f = 10.0 ** rng.uniform(-4, 2, n) * 0.5 * M * U * U
+    bc = critical_slope_deg(U, M, f)
+    keep = bc < 90.0
+    U, M, M2, f, bc = U[keep], M[keep], M2[keep], f[keep], bc[keep]
+    at = two_clast(bc, U, M, M2, f, 0.5)
+    assert not np.any(at.fragmented)
+    assert np.all(at.K == 0.0) and np.all(at.boost == 0.0) and np.all(at.stretching == 0.0)
+    assert np.array_equal(at.critical_slope_deg, bc)
+    up = np.nextafter(bc, 90.0)
+    above = two_clast(up, U, M, M2, f, 0.5)
+    assert np.all(above.fragmented) and np.all(above.K > 0.0)
+    below = two_clast(np.nextafter(bc, 0.0), U, M, M2, f, 0.5)
+    assert not np.any(below.fragmented) and np.all(below.K == 0.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0.5, 89.5), speeds, masses, fractions, st.floats(1e-3, 30.0))
+def test_K_matches_mpmath_away_from_boundary(beta, U, M, frac, tan_ratio):
+    """K against a 50-digit evaluation of sqrt((M/M2)(tan^2 b - 2f/(MU^2))), rel <= 1e-9.
+
+    f is chosen so that tan^2 b_c = tan^2 b / (1 + tan_ratio) is safely below tan^2 b.
+    """
+    import mpmath as mp
+
+    t2 = np.tan(np.radians(beta)) ** 2
+    f = 0.5 * M * U * U * t2 / (1.0 + tan_ratio)
+    r = two_clast(beta, U, M, M * frac, f, 0.5)
+    with mp.workdps(50):
+        b = mp.mpf(beta) * mp.pi / 180
+        ref = mp.sqrt(mp.mpf(M) / mp.mpf(M * frac)
+                      * (mp.tan(b) ** 2 - 2 * mp.mpf(f) / (mp.mpf(M) * mp.mpf(U) ** 2)))
+        assert r.fragmented
+        assert abs(mp.mpf(r.K) / ref - 1) <= 1e-9

@@ -10,13 +10,13 @@ from pathlib import Path
 import pytest
 
 import dem
-from dem.kernel import _dependency_stamp, build_kernel
+from dem.kernel.cache import build_kernel, dependency_stamp
 
 
 def test_stamp_names_each_imported_module_with_its_source_hash():
     src = ("from dem.neighbours import build_pair_list\n"
            "from dem.effects.base_shaking import shake_state\nimport numpy as np\n")
-    stamp = _dependency_stamp(src)
+    stamp = dependency_stamp(src)
     for mod in ("dem.neighbours", "dem.effects.base_shaking"):
         origin = importlib.util.find_spec(mod).origin
         digest = hashlib.sha256(Path(origin).read_bytes()).hexdigest()[:16]
@@ -25,7 +25,7 @@ def test_stamp_names_each_imported_module_with_its_source_hash():
 
 
 def test_kernel_file_carries_the_stamp_and_changes_with_it(tmp_path, monkeypatch):
-    import dem.kernel as k
+    import dem.kernel.cache as k
 
     # a private module registry: kernels imported from tmp_path stay out of other tests
     monkeypatch.setattr(k, "_LOADED", {})
@@ -36,7 +36,7 @@ def test_kernel_file_carries_the_stamp_and_changes_with_it(tmp_path, monkeypatch
     assert "# dem.neighbours " in text
     assert Path(path).parent == tmp_path
     # another version of dem.neighbours gives another file name (a fresh compile)
-    monkeypatch.setattr(k, "_dependency_stamp", lambda src: "\n# dem.neighbours changed\n")
+    monkeypatch.setattr(k, "dependency_stamp", lambda src: "\n# dem.neighbours changed\n")
     _, _, path2 = build_kernel(scene.effect_list(), scene)
     assert path2 != path
 

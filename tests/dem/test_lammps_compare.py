@@ -20,7 +20,7 @@ from dem.lammps.runner import find_lmp, parse_dump, parse_log
 
 needs_lmp = pytest.mark.skipif(
     find_lmp() is None,
-    reason="LAMMPS binary lmp not found (apt-get install -y lammps, or set ROCKBOOST_LMP)")
+    reason="LAMMPS binary lmp not found (pip install rockboost[lammps], or set ROCKBOOST_LMP)")
 
 
 def _series(steps: np.ndarray, f: float = 1.0) -> dict[str, np.ndarray]:

@@ -16,7 +16,7 @@ from dem.lammps.runner import find_lmp
 
 needs_lmp = pytest.mark.skipif(
     find_lmp() is None,
-    reason="LAMMPS binary lmp not found (apt-get install -y lammps, or set ROCKBOOST_LMP)")
+    reason="LAMMPS binary lmp not found (pip install rockboost[lammps], or set ROCKBOOST_LMP)")
 
 
 def test_perturbed_is_a_reproducible_copy_of_the_stated_size() -> None:

@@ -90,9 +90,12 @@ def test_pair_law_round_trips_lammps_gamma(bench: tuple[dem.Scene, Path]) -> Non
     assert len(walls) == 4
     for w in walls:
         b = _args(w)
-        assert b[4] == "hooke/history"
+        assert b[4:6] == ["granular", "hooke"] and float(b[6]) == 1e5
         assert float(b[7]) == pytest.approx(200.0, rel=1e-12)  # m_eff = m_i = 1
-        assert float(b[8]) == 0.0 and b[10] == "0" and b[11] == "limit_damping"
+        # tangential spring k_t, no tangential dashpot, mu; the dashpot m_i gamma_n v_n clamped
+        assert b[8:10] == ["tangential", "linear_history"] and float(b[11]) == 0.0
+        assert float(b[12]) == 0.5
+        assert b[13:16] == ["damping", "mass_velocity", "limit_damping"]
 
 
 @pytest.mark.parametrize("e", [0.1, 0.25, 0.5, 0.9, 1.0])

@@ -71,7 +71,8 @@ def test_clamped_restitution_exceeds_unclamped_and_decreases():
     free = laws.restitution_from_damping_ratio(z)
     assert np.all(clamped > free)
     assert np.all(np.diff(laws.restitution_with_clamp(np.linspace(0, 20, 400))) < 0)
-    # MODEL.md's zeta(e = 0.5) with rockboost's clamp rebounds with 0.550, not 0.5
+    # the textbook zeta(e = 0.5) (docs/model.md#damping-from-restitution) with rockboost's clamp
+    # rebounds with 0.550, not 0.5
     z05 = laws.damping_ratio_from_restitution(0.5)
     assert laws.restitution_with_clamp(z05) == pytest.approx(0.55028, abs=1e-5)
 
@@ -307,7 +308,7 @@ def _lammps_collision(tmp_path, pstyle: str, clamp: bool, e: float,
 
 @pytest.mark.lammps
 @pytest.mark.skipif(find_lmp() is None,
-                    reason="LAMMPS binary lmp not found (apt-get install -y lammps)")
+                    reason="LAMMPS binary lmp not found (pip install rockboost[lammps])")
 @pytest.mark.parametrize("pstyle", ["gran/hooke", "gran/hooke/history"])
 def test_lammps_head_on_restitution(tmp_path, pstyle):
     """LAMMPS gran/hooke with gamma_n from gamma_n_from_restitution(e) rebounds with e.
@@ -317,8 +318,9 @@ def test_lammps_head_on_restitution(tmp_path, pstyle):
     ratio equals e (measured 0.50034 for e = 0.5 at dt = t_c/1000, LAMMPS 29 Sep 2021; the
     0.07 % offset is the integrator's: LAMMPS evaluates the dashpot with half-step velocities).  With ``limit_damping`` the same gamma_n rebounds with
     restitution_with_clamp(zeta(e)) = 0.5503 (LAMMPS: 0.5505) -- 10 % above e -- which is what rockboost's
-    clamped law gives for MODEL.md's zeta.  Walls use m_eff = m (gamma_n computed so).
-    What an export of rockboost's law (e = the clamped contact's, dem.laws) must write:
+    clamped law gives for the textbook zeta (docs/model.md#damping-from-restitution).  Walls use
+    m_eff = m (gamma_n computed so). What an export of rockboost's law (e = the clamped contact's,
+    dem.laws) must write:
     gamma_n_from_restitution(e, clamp=True) with limit_damping, which rebounds with e.
     """
     e = 0.5

@@ -18,6 +18,7 @@ from dem.lammps.runner import (
     LammpsNotFound,
     bench_positions_from_text,
     find_lmp,
+    find_mpirun,
     kink2d_input,
     lammps_bench_positions,
     parse_bench_geometry,
@@ -226,7 +227,7 @@ GEOM_LOG = (
 
 needs_lmp = pytest.mark.skipif(
     find_lmp() is None,
-    reason="LAMMPS binary lmp not found (apt-get install -y lammps, or set ROCKBOOST_LMP)",
+    reason="LAMMPS binary lmp not found (pip install rockboost[lammps], or set ROCKBOOST_LMP)",
 )
 
 
@@ -402,6 +403,9 @@ print("fake lmp done")
 FAKE_MPIRUN = r'''#!{python}
 import os, sys
 args = sys.argv[1:]
+if args == ["--version"]:
+    print(os.environ.get("FAKE_MPIRUN_VERSION", "mpirun (Open MPI) 4.1.4"))
+    sys.exit(0)
 with open(os.environ["FAKE_MPIRUN_RECORD"], "w") as f:
     f.write(repr(args))
 i = args.index("core") + 1
@@ -430,14 +434,32 @@ def test_find_lmp_env_and_missing(tmp_path, monkeypatch, fake_lmp):
     assert find_lmp() is None
     monkeypatch.delenv("ROCKBOOST_LMP")
     monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    monkeypatch.setattr("dem.lammps.runner._scripts_dir", lambda: tmp_path / "empty")
     assert find_lmp() is None
+
+
+def test_find_lmp_in_python_scripts_folder(tmp_path, monkeypatch):
+    """PyPI's lmp sits in this Python's scripts folder, found also when it is not on PATH;
+    the MPI launcher next to it (MPICH's, for PyPI's build) is preferred over PATH's."""
+    if os.name != "posix":
+        pytest.skip("the fake lmp/mpirun binaries are #! scripts (POSIX only)")
+    scripts = tmp_path / "venv_bin"
+    scripts.mkdir()
+    exe = _script(scripts / "lmp", FAKE_LMP)
+    mpi = _script(scripts / "mpiexec", FAKE_MPIRUN)
+    monkeypatch.delenv("ROCKBOOST_LMP", raising=False)
+    monkeypatch.delenv("ROCKBOOST_MPIRUN", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    monkeypatch.setattr("dem.lammps.runner._scripts_dir", lambda: scripts)
+    assert find_lmp() == exe
+    assert find_mpirun() == mpi
 
 
 def test_run_lammps_not_found_has_install_hint(tmp_path, monkeypatch):
     monkeypatch.setenv("ROCKBOOST_LMP", str(tmp_path / "missing-lmp"))
     inp = tmp_path / "in.x"
     inp.write_text("run 0\n")
-    with pytest.raises(LammpsNotFound, match=r"apt-get install -y lammps") as exc:
+    with pytest.raises(LammpsNotFound, match=r"pip install rockboost\[lammps\]") as exc:
         run_lammps(inp, {})
     assert "ROCKBOOST_LMP" in str(exc.value)
 
@@ -499,6 +521,20 @@ def test_run_lammps_mpirun_command(tmp_path, fake_lmp, monkeypatch):
     assert args[:7] == ["--allow-run-as-root", "--oversubscribe", "-np", "2", "--bind-to", "core",
                         fake_lmp]
     assert run.command[0] == mpi and run.last.nsteps == 100
+
+
+def test_run_lammps_mpich_launcher_options(tmp_path, fake_lmp, monkeypatch):
+    """MPICH's Hydra launcher (PyPI's mpich) rejects Open MPI's options: it gets its own."""
+    mpi = _script(tmp_path / "mpiexec", FAKE_MPIRUN)
+    record = tmp_path / "mpiexec.args"
+    monkeypatch.setenv("ROCKBOOST_MPIRUN", mpi)
+    monkeypatch.setenv("FAKE_MPIRUN_RECORD", str(record))
+    monkeypatch.setenv("FAKE_MPIRUN_VERSION", "HYDRA build details:\n    Version: 5.0.2")
+    inp = tmp_path / "in.x"
+    inp.write_text("run 0\n")
+    run = run_lammps(inp, {}, np=2)
+    assert eval(record.read_text())[:5] == ["-n", "2", "-bind-to", "core", fake_lmp]
+    assert run.last.nsteps == 100
 
 
 def test_run_lammps_missing_mpirun(tmp_path, fake_lmp, monkeypatch):
@@ -583,7 +619,7 @@ def test_lammps_bench_positions_geometry():
 @needs_lmp
 def test_kink2d_two_ranks_balanced():
     if runner.find_mpirun() is None:
-        pytest.skip("mpirun not found (apt-get install -y openmpi-bin)")
+        pytest.skip("mpirun not found (pip install mpich)")
     with kink2d_input() as inp:
         run = run_lammps(inp, {"N": 1000, "nsteps": 200, "nequil": 100, "bal": 1,
                                "pstyle": "gran/hooke/history", "wstyle": "hooke/history"},

@@ -196,7 +196,7 @@ def test_fast_disk_violating_the_skin_still_collides(skin_per_step):
 
 # impact_wall: a disk at 5 m/s hits the floor obliquely, 3.9e-4 m per step. The wall list
 # holds the segments within r + skin and only the disk moves, so it must be rebuilt when
-# the disk has moved more than the whole skin (dem.kernel.WALL_STALE): with a skin of
+# the disk has moved more than the whole skin (dem.kernel.snippets.WALL_STALE): with a skin of
 # half a step's displacement or less, at every step before the impact. The impact must be
 # the one of the default skin, bit for bit.
 @pytest.mark.parametrize("skin_per_step", [0.004, 0.5])

@@ -22,7 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import dem
-from dem.kernel import SEG
+from dem.tables import SEG
 
 # ----------------------------------------------------------------------------- helpers
 R_IMPACT = 0.05  # disk radius of impact_normal / impact_wall (m)
@@ -263,7 +263,7 @@ def test_settled_packing_larger(seed):
 # 2 +- 0.3 on a 4-point fit.  A first-order scheme (symplectic Euler) gives ~1.
 def _energy_error(dt: float, duration: float = 1.0) -> float:
     res = dem.run(dem.load_scene("elastic_gas", dt=dt, duration=duration,
-                                 run__output_interval=0.0005), progress=False)
+                                 run__output_interval=max(0.0005, dt)), progress=False)
     assert np.all(res.series["dissipated"] == 0.0)
     e = res.series["kinetic"] + res.series["elastic"]
     return float(np.max(np.abs(e - e[0])) / e[0])
@@ -400,33 +400,33 @@ def _assert_kept(out: Path, err: Exception) -> None:
 
 
 def test_guard_soft_contact_overlap(tmp_path):
-    """k_n = 100 N/m at 5 m/s: the disks run into each other -> overlap guard."""
-    scene = dem.load_scene("impact_normal", stiffness=1e2, speed=5.0)
+    """k_n = 100 N/m at 4 m/s: the disks run into each other -> overlap guard."""
+    scene = dem.load_scene("impact_normal", stiffness=1e2, speed=4.0, run__output_interval=0.01)
     with pytest.raises(dem.SimulationError, match=r"step \d+ .*particle \d+.*overlap") as ei:
         dem.run(scene, out=tmp_path, progress=False)
     _assert_kept(tmp_path, ei.value)
 
 
-def test_guard_large_dt_in_packing(tmp_path):
-    """dt = 0.6 t_c is below the single-contact limit (2/pi) t_c and accepted, but a
-    disk with several contacts is stiffer than one contact: the packing blows up and
-    the overlap guard stops it (instead of running on with nonsense)."""
+def test_large_dt_in_packing_is_refused():
+    """dt = 0.6 t_c is below the single-contact limit (2/pi) t_c, but a disk with several
+    contacts is stiffer than one contact (and the dashpot lowers the limit): the packing
+    would blow up, so the scene's stable limit (Scene.dt_stable) refuses it at load."""
     tc = dem.load_scene("settle_packing").dt_critical()
-    scene = dem.load_scene("settle_packing", dt=0.6 * tc)
-    with pytest.raises(dem.SimulationError, match=r"step \d+ .*particle \d+") as ei:
-        dem.run(scene, out=tmp_path, progress=False)
-    _assert_kept(tmp_path, ei.value)
+    with pytest.raises(dem.SceneError, match=r"run\.dt = .* above the stable limit"):
+        dem.load_scene("settle_packing", dt=0.6 * tc)
 
 
 def test_guard_non_finite(tmp_path):
-    """A position that overflows to inf stops the run at the step it happens."""
+    """A position that overflows to inf stops the run at the step it happens (a disk at
+    rest, accelerated by an absurd gravity: its first kick gives 5e307 m/s, its drift
+    5e307 m, the next kick an infinite speed)."""
     scene = dem.load_scene({
         "scene": {"name": "overflow"},
-        "particles": {"p": {"generator": "list", "x": [0.0], "y": [0.0], "vx": 1e150,
+        "particles": {"p": {"generator": "list", "x": [0.0], "y": [0.0],
                             "radius": 0.1, "density": 1000.0}},
-        "effects": {},
-        "run": {"duration": 1e159, "dt": 1e158, "output_interval": 1e158}})
-    with pytest.raises(dem.SimulationError, match=r"step 2 .*particle 0.*non-finite") as ei:
+        "effects": {"gravity": {"g": 1e308}},
+        "run": {"duration": 10.0, "dt": 1.0, "output_interval": 1.0}})
+    with pytest.raises(dem.SimulationError, match=r"step \d+ .*particle 0.*non-finite") as ei:
         dem.run(scene, out=tmp_path, progress=False)
     _assert_kept(tmp_path, ei.value)
 

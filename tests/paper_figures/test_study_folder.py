@@ -11,7 +11,8 @@ import pytest
 import dem
 from paper_figures.cli import main
 from paper_figures.core import RunLog, command_line
-from paper_figures.dem_data import STUDY_FOLDER, scene_runs, use_study_folder
+from paper_figures.dem_data import scene_runs
+from paper_figures.study_folder import STUDY_FOLDER, use_study_folder
 from validation.core import RunSpec
 
 

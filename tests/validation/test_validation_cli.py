@@ -15,7 +15,7 @@ from validation.registry import all_cases
 from validation.report import JSON_KEYS
 from validation.testing import count_calls, fake_runner
 
-ANALYTIC = ["closed_forms", "powerlaw_population", "two_clast_runout", "zhao2017_table2_analytic", "symbolic_spot_check"]
+ANALYTIC = ["multipaper_closedforms_analytic", "deblasio2015_powerlaw_montecarlo", "deblasio2015_twoclast_analytic", "zhao2017_table2_analytic", "deblasio2015_formulas_symbolic"]
 
 
 def _ok_case(name="ok"):
@@ -53,14 +53,14 @@ def test_list_prints_every_case_name(capsys):
     assert main(["--list"]) == 0
     printed = capsys.readouterr().out.split()
     assert printed == [c.name for c in all_cases()]
-    for name in ["closed_forms", "zhao2017_table2_analytic", "dem_burst_kink", "zhao2017_s2_dem"]:
+    for name in ["multipaper_closedforms_analytic", "zhao2017_table2_analytic", "deblasio2015_burst_dem", "zhao2017_s2_dem"]:
         assert name in printed
 
 
 def test_unknown_case_names_the_valid_ones(capsys):
     assert main(["--case", "no_such_case"]) == 2
     err = capsys.readouterr().err
-    assert "no_such_case" in err and "closed_forms" in err
+    assert "no_such_case" in err and "multipaper_closedforms_analytic" in err
 
 
 def test_exit_status_zero_when_all_agree(tmp_path):
@@ -132,9 +132,9 @@ def test_dem_cases_without_engine_are_errors_not_crashes(tmp_path, monkeypatch):
     import dem
 
     monkeypatch.delattr(dem, "run", raising=False)  # as before the engine landed
-    status = _run(tmp_path, ["--case", "dem_*", "--case", "zhao2017_s2_dem"])
+    status = _run(tmp_path, ["--case", "deblasio2015_*_dem", "--case", "zhao2017_s2_dem"])
     rows = json.loads((tmp_path / "out" / "cases.json").read_text())
-    dem_rows = [r for r in rows if r["name"].startswith("dem_")]
+    dem_rows = [r for r in rows if r["name"].startswith("deblasio2015_")]
     assert dem_rows and all(r["verdict"] == "error" and "dem engine not available" in r["reason"] for r in dem_rows)
     assert {r["verdict"] for r in rows if r["name"] == "zhao2017_s2_dem"} == {"not run"}
     assert status == 1
@@ -160,4 +160,4 @@ def test_analytic_cases_end_to_end(tmp_path):
 
 def test_module_entry_point_lists_cases():
     out = subprocess.run([sys.executable, "-m", "validation", "--list"], capture_output=True, text=True, check=True)
-    assert "closed_forms" in out.stdout.split()
+    assert "multipaper_closedforms_analytic" in out.stdout.split()

@@ -27,14 +27,15 @@ def _bonded_available() -> str | None:
     why = dem_available()
     if why is not None:
         return why
-    missing = [m for m in ("dem.clusters", "dem.effects.bonds") if importlib.util.find_spec(m) is None]
+    missing = [m for m in ("dem.observables.fragments", "dem.effects.bonds")
+               if importlib.util.find_spec(m) is None]
     if missing:
         return f"the bonded-particle DEM is not there yet ({', '.join(missing)} missing)"
     return None
 
 
 #: The bonded-particle model and fragment analysis of issue 4 (``dem.effects.bonds``,
-#: ``dem.clusters``).  Cases that need it report "not run" until it exists.
+#: ``dem.observables.fragments``).  Cases that need it report "not run" until it exists.
 BONDED_DEM = Requirement("the bonded-particle DEM", _bonded_available, "issue 4", missing_verdict="not run")
 
 
@@ -59,48 +60,25 @@ def scene_requirement(name: str, provided_by: str = "issue 3") -> Requirement:
     return Requirement(f"scene {name!r}", check, provided_by, missing_verdict="error")
 
 
-def find_key(tree: Any, key: str, skip: tuple[str, ...] = ("overrides",)) -> Any:
-    """First value stored under ``key`` anywhere in a nested dict/list (e.g. ``Scene.to_dict()``).
+def scene_value(scene: str, overrides: Mapping[str, Any], name: str) -> Any:
+    """A parameter of the resolved scene, named as :func:`dem.load_scene` overrides name it.
 
-    Sub-tables named in ``skip`` are not searched (a scene's ``[overrides]`` table maps
-    shortcut names to key paths, not to values).
-
-    Raises
-    ------
-    KeyError
-        If ``key`` occurs nowhere.
+    ``overrides[name]`` when the run sets it, else :func:`dem.scene.scene_value` of
+    ``dem.load_scene(scene, **overrides)`` (a shortcut of the scene's ``[overrides]`` or a
+    key path such as ``effects__gravity__g``; a key left out gives its declared default).
 
     Examples
     --------
-    >>> find_key({"overrides": {"slope_deg": "terrain.slope_deg"}, "terrain": {"slope_deg": 60.0}},
-    ...          "slope_deg")
-    60.0
+    >>> scene_value("s1_kink", {}, "slope_deg"), scene_value("s1_kink", {"slope_deg": 40.0},
+    ...                                                      "slope_deg")
+    (60.0, 40.0)
     """
-    stack = [tree]
-    while stack:
-        node = stack.pop(0)
-        if isinstance(node, Mapping):
-            if key in node:
-                return node[key]
-            stack.extend(v for k, v in node.items() if k not in skip)
-        elif isinstance(node, (list, tuple)):
-            stack.extend(node)
-    raise KeyError(f"scene dict has no key {key!r}")
-
-
-def scene_value(scene: str, overrides: Mapping[str, Any], key: str) -> Any:
-    """A parameter of the resolved scene: ``dem.load_scene(scene, **overrides).to_dict()[...key]``.
-
-    Examples
-    --------
-    >>> scene_value("s1_kink", {}, "slope_deg")  # doctest: +SKIP
-    60.0
-    """
-    if key in overrides:
-        return overrides[key]
+    if name in overrides:
+        return overrides[name]
     import dem
+    from dem.scene import scene_value as value_in
 
-    return find_key(dem.load_scene(scene, **dict(overrides)).to_dict(), key)
+    return value_in(dem.load_scene(scene, **dict(overrides)).to_dict(), name)
 
 
 def convergence_order(n: Sequence[float], err: Sequence[float]) -> float:

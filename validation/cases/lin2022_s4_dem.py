@@ -9,12 +9,14 @@ definitions (the paper's results are withheld): *before* is the last snapshot be
 disk reaches the arc; *after* is the moment t_x at which the front sub-block's mass centre
 passes the end of the arc (the front is on the floor), found by linear interpolation
 between the two snapshots that bracket it, with every disk's velocity interpolated the
-same way (:func:`crossing`); sub-blocks are the disks on either side of the joints in the
-block frame at t = 0.  The block decelerates fast there (φ_v of the whole block moves by
-0.04–0.14 between snapshots 0.5 ms apart), so the first snapshot past the arc — the
-definition used up to session 5, still reported as ``changes_snapshot`` — depended on where
-the snapshot grid fell; the interpolation is checked against the whole block's momentum
-series, sampled 25× more often (``whole_phi_v_series``; they agree within 0.01 at study size).
+same way; sub-blocks are the disks on either side of the joints in the block frame at
+t = 0.  The block decelerates fast there (φ_v of the whole block moves by 0.04–0.14
+between snapshots 0.5 ms apart), so the first snapshot past the arc — still reported as
+``changes_snapshot`` — depends on where the snapshot grid falls; the interpolation is
+checked against the whole block's momentum series, sampled 25× more often
+(``whole_phi_v_series``; they agree within 0.01 at study size).
+
+The measures are :func:`dem.observables.sub_blocks.transition_changes`.
 
 Checks: the energy balance closes (≤ 1 % of E_0) — expected to agree; the rest is reported.
 """
@@ -32,7 +34,6 @@ from validation.core import Case, Outcome, RunSpec, fmt
 NAME = "lin2022_s4_dem"
 SCENE = {"fast": "s4_lin2022", "full": "s4_lin2022_study"}
 CONFIGS = {"fast": ("T1", "T3", "T4", "T6"), "full": ("T1", "T2", "T3", "T4", "T5", "T6")}
-SLOPE_DEG = 30.0
 #: largest accepted difference between the whole block's φ_v at t_x from the interpolated
 #: snapshots and from its momentum series (absolute; the effect removed is 0.04–0.14)
 INTERP_TOL = 0.02
@@ -49,104 +50,6 @@ def runs(tier: str) -> list[RunSpec]:
     return [RunSpec(SCENE[tier], {"config": c}) for c in CONFIGS[tier]]
 
 
-def _arc_ends(scene_table: Mapping[str, Any]) -> tuple[float, float]:
-    """x (m) where the curved transition starts and ends (tangent points at a = R tan(β/2)
-    from the corner, :func:`dem.geometry.kink_terrain`); the kink (0, 0) without an arc.
-
-    Examples
-    --------
-    >>> [round(v, 6) for v in _arc_ends({"terrain": {"slope_deg": 90.0, "arc_radius": 1.0}})]
-    [-0.0, 1.0]
-    """
-    t = scene_table.get("terrain") or {}
-    radius = float(t.get("arc_radius", 0.0))
-    if radius <= 0.0:
-        return 0.0, 0.0
-    b = np.radians(float(t["slope_deg"]))
-    a = radius * np.tan(b / 2.0)
-    return float(-a * np.cos(b)), float(a)
-
-
-def crossing(times: Any, values: Any, level: float) -> tuple[int, float, float]:
-    """First upward crossing of ``level`` by a sampled ``values(t)``: ``(k, a, t_x)`` with
-    ``values`` passing ``level`` between samples ``k - 1`` and ``k``, ``a`` in (0, 1] the
-    linear-interpolation weight of sample ``k`` and ``t_x`` the interpolated time (s).
-    ``k = 0, a = 1`` if the first sample is already past; ``(-1, 1.0, times[-1])`` if
-    it is never passed (the caller then uses the last sample).
-
-    Examples
-    --------
-    >>> crossing([0.0, 1.0, 2.0], [0.0, 2.0, 4.0], 3.0)
-    (2, 0.5, 1.5)
-    >>> crossing([0.0, 1.0], [0.0, 1.0], 5.0)
-    (-1, 1.0, 1.0)
-    """
-    t = np.asarray(times, dtype=float)
-    v = np.asarray(values, dtype=float)
-    past = np.flatnonzero(v > level)
-    if past.size == 0:
-        return -1, 1.0, float(t[-1])
-    k = int(past[0])
-    if k == 0:
-        return 0, 1.0, float(t[0])
-    a = float((level - v[k - 1]) / (v[k] - v[k - 1]))
-    return k, a, float(t[k - 1] + a * (t[k] - t[k - 1]))
-
-
-def observe(result: Any, config: str) -> dict[str, Any]:
-    """Sub-block velocity and energy changes and the energy terms of one run (SI)."""
-    from dem.analysis import block_frame, velocity_change
-
-    x_in, x_out = _arc_ends(result.scene)
-    snaps = result.snapshots
-    first = snaps[0]
-    frame = block_frame(first["x"], first["y"], SLOPE_DEG, first["radius"])
-    n_joints = 1 if config in ("T1", "T2", "T3") else 2
-    edges = np.linspace(0.0, frame.length, n_joints + 2)[1:-1]
-    part = np.digitize(frame.u, edges)  # 0 = front (nearest the kink), n_joints = rear
-    names = {0: "front", n_joints: "rear"}
-    if n_joints == 2:
-        names[1] = "middle"
-    groups = np.array([names[int(p)] for p in part])
-    before = next((s for s in reversed(snaps) if np.all(s["x"] + s["radius"] < x_in)), first)
-    front = groups == "front"
-    m = first["mass"]
-
-    def front_x(sn: Mapping[str, Any]) -> float:
-        return float(np.sum(m[front] * sn["x"][front]) / np.sum(m[front]))
-
-    times = [float(sn["t"]) for sn in snaps]
-    k, a, t_x = crossing(times, [front_x(sn) for sn in snaps], x_out)
-    after = snaps[k] if k >= 0 else snaps[-1]          # first snapshot past the arc
-    prev = snaps[k - 1] if k > 0 else after
-    # every disk's velocity at t_x, interpolated between the bracketing snapshots
-    vx_x = (1.0 - a) * prev["vx"] + a * after["vx"]
-    vy_x = (1.0 - a) * prev["vy"] + a * after["vy"]
-    ch = velocity_change(before["vx"], vx_x, first["mass"], groups,
-                         vy_before=before["vy"], vy_after=vy_x)
-    ch_snap = velocity_change(before["vx"], after["vx"], first["mass"], groups,
-                              vy_before=before["vy"], vy_after=after["vy"])
-    s = result.series
-    k_after = int(np.argmin(np.abs(s["t"] - t_x)))
-    whole_series = float("nan")
-    if "px_block" in s:
-        # the same whole-block change from the block's momentum series (output cadence)
-        px_b = np.asarray(s["px_block"], dtype=float)
-        t_s = np.asarray(s["t"], dtype=float)
-        p_be = float(np.interp(float(before["t"]), t_s, px_b))
-        whole_series = float(np.interp(t_x, t_s, px_b)) / p_be - 1.0 if p_be != 0.0 else float("nan")
-    eb = result.energy_balance()
-    return {
-        "t_before": float(before["t"]), "t_after": t_x, "t_after_snapshot": float(after["t"]),
-        "changes": ch, "changes_snapshot": ch_snap, "whole_phi_v_series": whole_series,
-        "elastic": float(s["elastic"][k_after]),
-        "slip": float(s["dissipated_friction"][k_after]),
-        "dashpot": float(s["dissipated_damping"][k_after]),
-        "broken": int(round(float(s["damage"][k_after]) * result.meta["n_bonds"])),
-        "residual": float(np.max(np.abs(eb["residual"]))),
-    }
-
-
 def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     """Energy balance per configuration and the reported sub-block table.
 
@@ -154,10 +57,12 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     --------
     >>> evaluate({}, "fast")  # doctest: +SKIP
     """
+    from dem.observables.sub_blocks import transition_changes
+
     rows, detail = [], []
     for spec in runs(tier):
         c = spec.overrides["config"]
-        obs = observe(results[spec].payload, c)
+        obs = transition_changes(results[spec].payload)
         for label, g in obs["changes"].items():
             detail.append({"config": c, "part": label, "v_before (m/s)": fmt(g.v_before, 4),
                            "v_after (m/s)": fmt(g.v_after, 4), "phi_v": fmt(g.phi_v, 3),

@@ -2,8 +2,8 @@
 
 Zhao et al. (2017, Table 2) quote analytical boosts of 7.7 %, 17.9 %, 45.2 %, 129.6 % at
 β = 50°–80°, attributed to De Blasio & Crosta (2015) "for an impact velocity of 20 m/s".
-MODEL.md §2 explains why the SI sector formula cannot reproduce them: its angular shape
-sin β (1 + sin β) / cos β is fixed, whatever constant v, M_f/M and ε are chosen.
+docs/model.md#zhao2017-table2-question explains why the SI sector formula cannot reproduce them:
+its angular shape sin β (1 + sin β) / cos β is fixed, whatever constant v, M_f/M and ε are chosen.
 
 Assumptions (stated, not fitted per angle): U = 20 m/s along the slope, ejection speed
 v = U, M_f/M = 1, ε = 0.  A *single global factor* c (labelled so) is then fitted across the
@@ -130,7 +130,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
         worst_raw = float(np.max(np.abs(vals / table - 1.0)))
         if label.startswith("sector"):
             shape_note = ("Independent of any constant v, M_f/M, eps (they scale F, not its shape): no "
-                          "constant choice reproduces the table (MODEL.md §2)")
+                          "constant choice reproduces the table (docs/model.md#zhao2017-table2-question)")
         else:
             shape_note = (f"With no fitted parameter this model is within {fmt(100 * worst_raw, 2)} % of the "
                           "table at every angle: the paper's main-text numbers behave like fragments ejected "
@@ -220,7 +220,7 @@ CASES = [
         compares="analytic vs paper",
         evaluate=evaluate,
         expected_to_agree=False,
-        note="Known finding (MODEL.md §2): the rows disagree by design of the comparison; the "
+        note="Known finding (docs/model.md#zhao2017-table2-question): the rows disagree by design of the comparison; the "
         "case fails the job only if the 90-degree limit is wrong.",
     )
 ]

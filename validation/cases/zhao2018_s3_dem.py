@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 
-import boost
 from validation.cases._dem import BONDED_DEM
 from validation.core import Case, Outcome, RunSpec, fmt
 from validation.reference import load_table
@@ -31,7 +30,6 @@ SCENE = {"fast": "s3_zhao2018", "full": "s3_zhao2018_study"}
 CONFIGS = {"fast": ("T1", "T2", "T4", "TJ1"),
            "full": ("T1", "T2", "T3", "T4", "T5", "T6", "TJ1", "TJ2", "TJ3", "TJ4", "TJ5", "TJ6")}
 FACTOR = 2.0
-E_B, NU, RHO = 1.25e9, 0.25, 2650.0  # bond modulus (Pa), Poisson ratio, grain density (kg/m^3)
 
 
 def runs(tier: str) -> list[RunSpec]:
@@ -45,38 +43,27 @@ def runs(tier: str) -> list[RunSpec]:
     return [RunSpec(SCENE[tier], {"config": c}) for c in CONFIGS[tier]]
 
 
-def observe(result: Any, slope_deg: float = 70.0) -> dict[str, Any]:
-    """The S3 observables of one run (SI units; see the module docstring)."""
-    from dem.analysis import arrival_front_speed, block_frame, damage_by_subdomain
+def observe(result: Any) -> dict[str, Any]:
+    """The S3 observables of one run (SI units; see the module docstring), from
+    :mod:`dem.observables` (block frame and slope of the run's own scene)."""
+    from dem.observables import arrival_front_speed, block_frame, damage_by_subdomain
+    from dem.observables.momentum import fragment_boost
 
     s = result.series
     first, last = result.snapshots[0], result.snapshots[-1]
-    frame = block_frame(first["x"], first["y"], slope_deg, first["radius"])
+    frame = block_frame(first["x"], first["y"], float(result.param("terrain__slope_deg")),
+                        first["radius"])
     sub = damage_by_subdomain(frame.u, frame.v, last["bond_broken"], result.bonds["i"],
                               result.bonds["j"], frame.length, frame.height)
     frags = result.fragments()
-    tc = result.first_floor_contact()["t"]
-    at = result.snapshot_at(tc)
+    at = result.snapshot_at(result.first_floor_contact()["t"])
     front = arrival_front_speed(at["x"], at["y"], last["stress_arrival_time"])
-    # boost of the fragments only: the horizontal momentum per unit mass of the disks in
-    # fragments, at the first snapshot at or after the peak of the whole mass, vs that of
-    # all solids at the first floor contact
-    t = s["t"]
-    t_peak = float(t[int(np.argmax(np.where(t >= tc, s["px"], -np.inf)))])
-    ts = np.array([float(sn["t"]) for sn in result.snapshots])
-    t_snap = float(ts[ts >= t_peak][0]) if np.any(ts >= t_peak) else float(ts[-1])
-    snap_peak = result.snapshot_at(t_snap)
-    fpk = result.fragments(t_snap)
-    in_frag = fpk.labels >= 0
-    p_frag = float(np.sum(snap_peak["mass"][in_frag] * snap_peak["vx"][in_frag]))
-    m_frag = float(np.sum(snap_peak["mass"][in_frag]))
-    p0 = result.first_floor_contact()["px"]
-    m_all = float(np.sum(first["mass"]))
+    boost_fragments, t_fragments = fragment_boost(result)
     runout = result.runout()
     eb = result.energy_balance()
     return {
-        "boost": result.momentum_boost(), "t_fragments": t_snap - tc,
-        "boost_fragments": (p_frag / m_frag) / (p0 / m_all) - 1.0 if m_frag > 0 else float("nan"),
+        "boost": result.momentum_boost(), "t_fragments": t_fragments,
+        "boost_fragments": boost_fragments,
         "damage": float(s["damage"][-1]), "damage_layers": [float(d) for d in sub.damage],
         "fragments": len(frags),
         "ke_density_mean": float(np.mean(frags.ke_density)) if len(frags) else float("nan"),
@@ -94,6 +81,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     >>> evaluate({}, "fast")  # doctest: +SKIP
     """
     import dem
+    from dem.observables.force_front import packing_p_wave_speed
 
     table2 = {r["test"]: r for r in load_table("zhao2018_table2_joint_configurations").rows}
     rows, detail = [], []
@@ -102,7 +90,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
         obs = observe(results[spec].payload)
         scene = dem.load_scene(spec.scene, **dict(spec.overrides))
         joints = scene.frames["block"]["joints"]
-        vp = float(boost.p_wave_speed(E_B, NU, scene.frames["block"]["porosity"], RHO))
+        vp = packing_p_wave_speed(scene)
         detail.append({
             "config": c, "D_ini": fmt(joints["initial_damage"], 3), "D_ini paper": table2[c]["D_ini"],
             "pieces (>= 10 disks)": joints["n_fragments"], "N paper": table2[c]["N"],
