@@ -2,8 +2,9 @@
 
 Examples
 --------
->>> main(["scenes"])  # doctest: +ELLIPSIS
-bench_kink...
+>>> main(["scenes"])  # doctest: +ELLIPSIS, +NORMALIZE_WHITESPACE
+bench_kink LAMMPS in.kink2d reference benchmark
+...
 0
 """
 
@@ -81,7 +82,7 @@ def _main(args: argparse.Namespace) -> int:
     from dem import io
 
     if args.cmd == "scenes":
-        print("\n".join(dem.scene_names()))
+        print(scenes_text())
         return 0
     if args.cmd == "info":
         print(dem.load_scene(args.scene, **parse_set(args.set)).info())
@@ -119,6 +120,30 @@ def _main(args: argparse.Namespace) -> int:
         _summary(res)
         return 0
     return args.func(args)
+
+
+def scenes_text() -> str:
+    """The shipped scenes, one a line: name and its ``[scene] description``.
+
+    Examples
+    --------
+    >>> print(scenes_text().splitlines()[0])  # doctest: +NORMALIZE_WHITESPACE
+    bench_kink  LAMMPS in.kink2d reference benchmark
+    """
+    import tomllib
+    from importlib import resources
+
+    import dem
+
+    names = dem.scene_names()
+    folder = resources.files("dem.scenes")
+    w = max(map(len, names), default=0)
+    lines = []
+    for name in names:
+        table = tomllib.loads((folder / f"{name}.toml").read_text(encoding="utf-8"))
+        desc = table.get("scene", {}).get("description", "")
+        lines.append(f"{name:<{w}}  {desc}".rstrip())
+    return "\n".join(lines)
 
 
 def _summary(res: object) -> None:

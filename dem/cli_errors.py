@@ -83,8 +83,13 @@ def guarded(prog: str, body: Callable[[], int],
     >>> guarded("python -m x", lambda: 0)
     0
     """
-    from dem.engine import SimulationError
     from dem.io import OutputError
+
+    def run_errors() -> tuple[type[BaseException], ...]:
+        # SimulationError comes from the engine, imported only by commands that run (it
+        # pulls in Numba): when the engine is not loaded, nothing can have raised one
+        engine = sys.modules.get("dem.engine")
+        return (OutputError, OSError) + ((engine.SimulationError,) if engine else ())
 
     try:
         return body()
@@ -95,7 +100,7 @@ def guarded(prog: str, body: Callable[[], int],
     except (UsageError, SceneError) as err:
         print(f"{prog}: error: {one_line(err)}", file=sys.stderr)
         return EXIT_USAGE
-    except (SimulationError, OutputError, OSError) as err:
+    except run_errors() as err:
         print(f"{prog}: error: {one_line(err)}", file=sys.stderr)
         return EXIT_ERROR
     except ValueError as err:

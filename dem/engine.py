@@ -431,12 +431,13 @@ class Engine:
             np.savez(tmp, **arrays)
         return path
 
-    def restore(self, path: str | Path) -> None:
+    def restore(self, path: str | Path, *, of_run: bool = False) -> None:
         """Load a checkpoint written by :meth:`checkpoint` for the same scene.
 
         The checkpoint is verified first: readable, of this scene (content hash), its
         arrays sized for the scene's disks and bonds, finite, its step in
-        ``[0, scene.n_steps]`` and its samples as many as that step implies; otherwise
+        ``[0, scene.n_steps]`` and (``of_run``: a checkpoint :func:`run` wrote) its samples
+        as many as that step implies; otherwise
         :class:`~dem.io.OutputError` names the file and what is wrong, and nothing of the
         engine's state is changed.
         """
@@ -451,14 +452,14 @@ class Engine:
         except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as err:
             raise OutputError(f"{path}: damaged checkpoint ({type(err).__name__}: {err}); "
                               "delete it to start the run afresh") from None
-        problem = self._checkpoint_problem(data)
+        problem = self._checkpoint_problem(data, of_run)
         if problem:
             raise OutputError(f"{path}: {problem}; delete it to start the run afresh")
         self._restore_arrays(path, data)
 
-    def _checkpoint_problem(self, z: dict[str, np.ndarray]) -> str | None:
+    def _checkpoint_problem(self, z: dict[str, np.ndarray], of_run: bool) -> str | None:
         """What makes the checkpoint ``z`` unusable for this engine, or ``None``."""
-        for key in ("step", "scene_hash", "state/x", "series/t"):
+        for key in ("step", "scene_hash", "state/x", *(("series/t",) if of_run else ())):
             if key not in z:
                 return f"not a complete checkpoint (no {key!r})"
         if (str(z["scene_hash"]) != self.scene.content_hash()  # nor a run it may continue
@@ -496,7 +497,7 @@ class Engine:
         per = max(1, int(round(self.scene.run.output_interval / self.scene.dt)))
         lens = {k: z[k].shape[0] if z[k].ndim else -1 for k in z if k.startswith("series/")}
         want = 1 + -(-step_i // per)
-        if lens["series/t"] != want or any(v != want for v in lens.values()):
+        if of_run and (lens["series/t"] != want or any(v != want for v in lens.values())):
             return (f"its series hold {lens['series/t']} samples, step {step_i} implies {want}")
         return None
 
@@ -614,7 +615,7 @@ def _run_locked(scene: Scene, outdir: Path | None, progress: bool,
             {"scene": scene.to_dict(), "base_dir": scene.base_dir, "formats": list(formats),
              "checkpoint_every": checkpoint_every}, indent=2, default=str))
     if resume:
-        eng.restore(outdir / "checkpoint.npz")  # type: ignore[operator]
+        eng.restore(outdir / "checkpoint.npz", of_run=True)  # type: ignore[operator]
     total = scene.n_steps
     per = max(1, int(round(scene.run.output_interval / scene.dt)))
     snap_every = (max(1, int(round(scene.run.snapshot_interval / (per * scene.dt))))

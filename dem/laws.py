@@ -26,8 +26,6 @@ from __future__ import annotations
 
 import math
 
-from scipy.optimize import brentq
-
 __all__ = ["contact_time", "damping_ratio", "restitution"]
 
 
@@ -83,6 +81,8 @@ def damping_ratio(restitution_: float) -> float:
         if hi > 1e7:  # beyond, the overdamped roots cancel to zero in floating point
             raise ValueError(f"restitution = {e!r} is too small for a linear dashpot: "
                              f"valid range [{_clamped(1e7)[0]:.1e}, 1]")
+    from scipy.optimize import brentq  # scipy.optimize costs ~0.5 s: import it when needed
+
     return brentq(lambda z: _clamped(z)[0] - e, 0.0, hi, xtol=1e-15, rtol=1e-15)
 
 

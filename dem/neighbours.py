@@ -490,9 +490,9 @@ def transfer_history(old_start, old_nbr, old_val, new_start, new_nbr):
 #: relative cost of a list entry in contact and of one out of contact, the ratio measured
 #: on bench_kink (N = 1e4): ~22 ns per contact, ~2 ns per entry not touching
 COST_CONTACT, COST_ENTRY = 10.0, 1.0
-#: relative cost of a disk's own force work (reset, body forces, loop set-up). Session 4:
+#: relative cost of a disk's own force work (reset, body forces, loop set-up). Measured:
 #: with 1.0 the force phases of the two team chunks at N = 1,080 took 9.7 and 10.8 µs per
-#: step (the chunk with more disks the slower), with 4.0 9.6 and 9.8 µs. Session 9, after
+#: step (the chunk with more disks the slower), with 4.0 9.6 and 9.8 µs. With
 #: the motion block, each weight run under both thread-to-chunk mappings to take out the
 #: thread's share of the difference: with 4.0 the chunk with more disks was again
 #: 0.5-0.9 µs slower than its estimate at N = 1,116, with 6.0 ~0; the team step 2.3 %,

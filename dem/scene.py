@@ -161,6 +161,10 @@ class Scene:
             if isinstance(err, SceneError):
                 raise
             raise SceneError(f"{' '.join(str(err).split())} (in {where[-1]})") from None
+        except RuntimeWarning as err:
+            raise SceneError(f"{where[-1]}: the time step cannot be computed from these values "
+                             f"({err}): check stiffnesses, masses and sizes for absurd "
+                             "magnitudes") from None
 
     @classmethod
     def _from_dict(cls, table: dict[str, Any], base_dir: str | Path | None,
@@ -259,7 +263,12 @@ class Scene:
                 f"{particles.radius[k]:.3g} m, density {particles.density[k]:.3g} kg/m^3, "
                 f"thickness {thickness:.3g} m) or its moment of inertia is not a usable "
                 "number: valid masses (1e-100, 1e100) kg")
-        scene._validate_run(rt.get("n_steps"), _int("run.max_steps", rt["max_steps"], 1, 10**15))
+        import warnings
+
+        with warnings.catch_warnings():  # an overflow in the derived settings is an error
+            warnings.simplefilter("error", RuntimeWarning)
+            scene._validate_run(rt.get("n_steps"),
+                                _int("run.max_steps", rt["max_steps"], 1, 10**15))
         scene._check_overlaps()
         check_rules(scene.run.stop, scene)
         return scene
@@ -528,14 +537,29 @@ class Scene:
         return h.hexdigest()
 
     def info(self) -> str:
-        """Human-readable summary: effects, dt, particle count and cost estimate."""
+        """Human-readable summary: effects with their parameters (value, units, meaning), dt,
+        particle count, cost and expected wall time (:mod:`dem.cost`).
+
+        Examples
+        --------
+        >>> print(load_scene("free_fall").info().splitlines()[5])
+              g = 9.81 m/s^2  gravitational acceleration along -y
+        """
+        from dem.cost import particle_steps, wall_text
+
         lines = [f"scene {self.name}: {self.description}".rstrip(": ")]
         lines.append(f"  particles: {self.n_particles} in groups {list(self.groups)}")
         lines.append(f"  terrain segments: {self.segment_table().shape[0]}")
         lines.append("  effects:")
         for name, eff in self.effects.items():
-            vals = ", ".join(f"{k}={v:g}" for k, v in eff.values.items())
-            lines.append(f"    {name}: {vals}")
+            lines.append(f"    {name}")
+            vals = [(k, f"{v:g}" + ("" if eff.params[k].units == "-" else
+                                    f" {eff.params[k].units}"), eff.params[k].doc)
+                    for k, v in eff.values.items()]
+            w = max((len(f"{k} = {v}") for k, v, _ in vals), default=0)
+            lines += [f"      {f'{k} = {v}':<{w}}  {doc}" for k, v, doc in vals]
+            lines += [f"      {k} = {v!r}" for k, v in eff.options.items()
+                      if k != "base_dir"]  # base_dir: where its files are read from
         lim = self.dt_limits()
         crit = self.dt_critical()
         for name, t in lim.items():
@@ -546,7 +570,8 @@ class Scene:
         if math.isfinite(stable):
             lines.append(f"  stable dt range (0, {stable:.4g}] s (every disk's densest contacts, "
                          "damped)")
-        lines.append(f"  cost estimate: {self.n_steps * max(self.n_particles, 1):.3g} particle-steps")
+        lines.append(f"  cost estimate: {particle_steps(self):.3g} particle-steps")
+        lines.append(f"  expected wall time: {wall_text(self)}")
         return "\n".join(lines)
 
 

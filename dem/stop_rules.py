@@ -55,14 +55,11 @@ import hashlib
 import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
 from dem.effects.base import Param, SceneError
-
-if TYPE_CHECKING:  # pragma: no cover
-    from dem.scene import Scene
 
 __all__ = ["AtRest", "DERIVED", "RULES", "Settled", "StopRule", "check_rules", "check_stop",
            "continuation_hash", "derived_boost", "parse_stop"]
@@ -363,7 +360,7 @@ def parse_stop(value: Any, where: str = "run.stop") -> tuple[StopRule, ...]:
     return tuple(rules)
 
 
-def check_rules(rules: Sequence[StopRule], scene: Scene) -> None:
+def check_rules(rules: Sequence[StopRule], scene: Any) -> None:
     """Refuse (:class:`SceneError`) rules that the built ``scene`` cannot evaluate.
 
     Examples
@@ -417,7 +414,7 @@ def check_stop(rules: Sequence[StopRule], series: Mapping[str, Sequence[float]],
     return None
 
 
-def continuation_hash(scene: Scene) -> str:
+def continuation_hash(scene: Any) -> str:
     """SHA-256 (hex) of what a run's trajectory depends on: the scene without its run length
     and stop rules (:data:`CONTINUATION_KEYS`), and the effects' external inputs.
 
@@ -436,11 +433,15 @@ def continuation_hash(scene: Scene) -> str:
     table = copy.deepcopy(scene.to_dict())
     for key in CONTINUATION_KEYS:
         (table.get("run") or {}).pop(key, None)
-    from dem.scene import _json_default
-
-    payload = json.dumps(table, sort_keys=True, default=_json_default)
+    payload = json.dumps(table, sort_keys=True, default=_plain)
     h = hashlib.sha256(payload.encode())
     for eff in scene.effects.values():
         h.update(eff.hash_inputs())
     return h.hexdigest()
 
+
+def _plain(o: Any) -> Any:
+    """numpy values as plain JSON (as :meth:`dem.scene.Scene.content_hash` writes them)."""
+    if isinstance(o, np.ndarray | np.generic):
+        return o.tolist()
+    raise TypeError(f"not serialisable: {type(o)}")

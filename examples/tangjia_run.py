@@ -2,9 +2,10 @@
 
 Usage::
 
-    python examples/tangjia_run.py                         # study size, 60 s (progress bar)
+    python examples/tangjia_run.py                         # study size, the scene's 120 s
     python examples/tangjia_run.py --scene s5_tangjia_ci   # CI size (~2,000 disks)
-    python examples/tangjia_run.py --duration 6            # a stated fraction of the run
+    python examples/tangjia_run.py --scene s5_tangjia_ci --duration 40  # settle + 10 s shaking
+    python examples/tangjia_run.py --scene s5_tangjia_ci --start 0 --duration 6  # shake at once
     python examples/tangjia_run.py --from-result out/result.npz   # analyse a saved run
     python examples/tangjia_run.py --record station.csv --azimuth 120  # a real record
 
@@ -15,6 +16,14 @@ fragment count, F_D, Weibull d_c and ν, fractal D, granular temperatures T_v an
 solid fraction, mass centre, front, mean speed — F_D vs D is the pair of columns F_D,
 damage), ``fragmentation_sites.csv`` (when and where bonds break), ``solid_fraction.npz``
 (fields at a few times) and ``summary.json`` (cost, energy partition at the end, final fits).
+
+The scene settles under gravity for 30 s (the base shaking's ``start``), is shaken for 45 s
+and left under gravity for 45 s: a run shorter than 30 s shows the settle phase only.
+``--start 0`` shakes the unsettled mass at once (quick looks, not the paper's sequence).  The
+S5 measures (:mod:`dem.observables.tangjia`: equilibrium at the start of the shaking, the
+paper's phases of motion, stop time, bonds broken during and after the shaking, the
+dissipation split into friction / collisions / other damping) are printed and saved in
+``summary.json`` ("tangjia").
 
 The record: the scene's synthetic default (PGA 2.0 m/s², 45 s, 0.5–10 Hz, vertical 0.5 ×);
 ``--record FILE`` uses a CSV with columns ``time,ax,ay`` (m/s²; ax down the valley, +x) or
@@ -35,6 +44,7 @@ from typing import Any
 import numpy as np
 
 import dem
+from dem.observables import tangjia as tj
 from dem.observables.energy import energy_partition
 from dem.observables.fragmentation_sites import fragmentation_sites
 from dem.observables.granular import solid_fraction_field
@@ -106,8 +116,9 @@ def analyse(result: Any, out: Path, every: int = 1) -> dict[str, Any]:
     print(f"  residual {ep['residual']:.3g} J = {ep['residual_converted']:.2e} of dE_p + W_ext, "
           f"{ep['residual_e0']:.2e} of E_0 + W_ext (datum sea level), "
           f"{ep['residual_datum']:.2e} (datum {ep['datum']:.0f} m)")
+    s5 = _tangjia_measures(result)
     meta = result.meta
-    summary = {"scene": meta.get("scene_name"), "n_particles": meta.get("n_particles"),
+    summary = {"tangjia": s5, "scene": meta.get("scene_name"), "n_particles": meta.get("n_particles"),
                "n_bonds": meta.get("n_bonds"), "dt": meta.get("dt"), "steps": meta.get("steps"),
                "complete": meta.get("complete"), "timing": meta.get("timing"),
                "threads": meta.get("threads"), "energy": ep, "final": obs[-1],
@@ -122,10 +133,43 @@ def analyse(result: Any, out: Path, every: int = 1) -> dict[str, Any]:
     return summary
 
 
+def _tangjia_measures(result: Any) -> dict[str, Any]:
+    """Print and return the S5 measures of :mod:`dem.observables.tangjia` (empty: no shaking)."""
+    try:
+        t0, t1 = tj.shaking_window(result)
+    except ValueError:
+        return {}
+    eq = tj.equilibrium_check(result)
+    h = tj.speed_history(result.snapshots)
+    phases = tj.motion_phases(h["t"], h["mean"], h["max"], t0)
+    bonds = tj.bond_breakage(result)
+    part = tj.energy_partition_tangjia(result.series, t0)
+    print(f"\nshaking {t0:g}-{t1:g} s; equilibrium at t = {eq.t:g} s: mean unbalanced force "
+          f"ratio {eq.ratio_mean:.3g} (max {eq.ratio_max:.3g}), E_k/M {eq.kinetic_per_mass:.3g} "
+          f"J/kg -> {'in' if eq.ok else 'NOT in'} equilibrium (tolerances {eq.ratio_tol:g}, "
+          f"{eq.ek_tol:g} J/kg)")
+    for ph in phases:
+        print(f"  phase '{ph.name}' ({ph.t0:g}-{ph.t1:g} s after the start): mean speed "
+              f"{_f(ph.mean_speed)} m/s, peak mean {_f(ph.peak_mean_speed)}, peak max "
+              f"{_f(ph.peak_max_speed)} m/s ({ph.n_samples} snapshots)")
+    st = tj.stop_time(h["t"], h["mean"], t0)
+    print(f"  stop time (mean speed < 0.1 m/s to the end): {_f(st)} s after the start; bonds "
+          f"broken: settle {bonds['broken_settle']}, shaking {bonds['broken_shaking']}, after "
+          f"{bonds['broken_after_shaking']} (D at the end {_f(bonds['damage_end'])})")
+    print(f"  dissipated since the start {part['total']:.4g} J: friction "
+          f"{_f(part['friction_share'])}, collisions {_f(part['collision_share'])}, other "
+          f"damping {_f(part['other_damping_share'])}; W_ext {part['w_ext']:.4g} J")
+    return {"shaking_window": [t0, t1], "equilibrium": {**eq.__dict__, "ok": eq.ok},
+            "phases": [ph.__dict__ for ph in phases], "stop_time": st, "bonds": bonds,
+            "partition": part}
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--scene", default="s5_tangjia", help="s5_tangjia (default) or s5_tangjia_ci")
     p.add_argument("--duration", type=float, default=None, help="run time (s); default the scene's")
+    p.add_argument("--start", type=float, default=None,
+                   help="start of the shaking (s); default the scene's 30 s (after the settle)")
     p.add_argument("--out", default=None, help="output folder (default tangjia_out/<scene>)")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--record", default=None, help="acceleration record CSV (default synthetic)")
@@ -140,6 +184,8 @@ def main(argv: list[str] | None = None) -> None:
         ov: dict[str, Any] = {}
         if a.duration is not None:
             ov["duration"] = a.duration
+        if a.start is not None:
+            ov["start"] = a.start
         if a.record is not None:
             ov["record"] = str(Path(a.record).resolve())
         if a.azimuth is not None:

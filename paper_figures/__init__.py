@@ -17,10 +17,10 @@ s1_stress_snapshots        De Blasio & Crosta Figs 1–2 (stress proxy at the ki
 momentum_vs_time           Zhao et al. 2017 Fig. 8a
 energy_budget              Zhao et al. 2017 Fig. 5b
 deposits                   Zhao et al. 2017 Fig. 6
-fragment_sizes             Zhao et al. 2017 Fig. 7 (needs s2_zhao2017)
-damage_vs_strain_rate      Zhao et al. 2017 Figs 9–10 (needs s2_zhao2017)
-jointed_deposits           Zhao et al. 2018 Figs 5–6 (needs s3_zhao2018)
-lin_velocity_change        Lin et al. 2022 Fig. 6 (needs s4_lin2022)
+fragment_sizes             Zhao et al. 2017 Fig. 7
+damage_vs_strain_rate      Zhao et al. 2017 Figs 9–10
+jointed_deposits           Zhao et al. 2018 Figs 5–6
+lin_velocity_change        Lin et al. 2022 Fig. 6
 accuracy_cost              accuracy-cost Pareto plot (validation.accuracy_cost)
 impact_animation           animation (GIF) of one S1 impact
 =========================  ==========================================================
@@ -57,13 +57,13 @@ FIGURES: dict[str, str] = {
     "momentum_vs_time": "horizontal/vertical momentum vs normalised time, several slopes [Zhao 2017 Fig. 8a]",
     "energy_budget": "energy budget vs time and balance residual [Zhao 2017 Fig. 5b]",
     "deposits": "final deposits for several slopes and cumulative mass along x [Zhao 2017 Fig. 6]",
-    "fragment_sizes": "fragment size distributions with Weibull fits [Zhao 2017 Fig. 7] (needs s2_zhao2017)",
-    "damage_vs_strain_rate": "damage, fragment number, nominal size vs impact strain rate [Zhao 2017 Figs 9-10] (needs s2_zhao2017)",
-    "jointed_deposits": "jointed-block deposits and per-subdomain damage [Zhao 2018 Figs 5-6] (needs s3_zhao2018)",
-    "lin_velocity_change": "front/rear sub-block velocity change vs joint strength [Lin 2022 Fig. 6] (needs s4_lin2022)",
+    "fragment_sizes": "fragment size distributions with Weibull fits [Zhao 2017 Fig. 7]",
+    "damage_vs_strain_rate": "damage, fragment number, nominal size vs impact strain rate [Zhao 2017 Figs 9-10]",
+    "jointed_deposits": "jointed-block deposits and per-subdomain damage [Zhao 2018 Figs 5-6]",
+    "lin_velocity_change": "front/rear sub-block velocity change vs joint strength [Lin 2022 Fig. 6]",
     "accuracy_cost": "accuracy-cost Pareto plot (validation.accuracy_cost)",
     "impact_animation": "GIF animation of one S1 impact coloured by stress proxy",
-    "tangjia": "S5 Tangjia: damage, fragmentation energy, fragments and temperatures over time (needs s5_tangjia_ci)",
+    "tangjia": "S5 Tangjia: damage, fragmentation energy, fragments and temperatures over time",
 }
 
 

@@ -52,24 +52,9 @@ def load_json(path: Path) -> list[Any]:
     return out
 
 
-def _labels(pts: list[Any], ys: list[float]) -> list[tuple[float, float, str]]:
-    """One label per cluster of points closer than 0.15 decades (settings joined)."""
-    import math
-
-    out: list[tuple[float, float, str]] = []
-    for p, y in zip(pts, ys, strict=True):
-        lab = p.setting.split("=")[-1]
-        if out:
-            x0, y0, l0 = out[-1]
-            if (abs(math.log10(p.seconds / x0)) < 0.15 and abs(math.log10(y / y0)) < 0.15):
-                out[-1] = (x0, y0, f"{l0}, {lab}")
-                continue
-        out.append((p.seconds, y, lab))
-    return out
-
-
 def plot(results: list[Any], paths: list[Path], title: str) -> list[Path]:
-    """House-style Pareto plot (``validation.accuracy_cost.pareto_front``), overlapping labels merged.
+    """House-style accuracy-cost figure: ``validation.accuracy_cost.draw_panels`` (one panel
+    per method family, cost on x, error on y, "exact" marked, y range limited).
 
     Examples
     --------
@@ -79,41 +64,17 @@ def plot(results: list[Any], paths: list[Path], title: str) -> list[Path]:
     >>> [p.suffix for p in plot(r, [Path(tempfile.mkdtemp()) / "a.png"], "t")]
     ['.png']
     """
-    from validation.accuracy_cost import TARGETS, pareto_front
+    import matplotlib.pyplot as plt
 
-    all_pts = [p for r in results if r.ok for p in r.points]
-    positive = [p.error for p in all_pts if p.error > 0]
-    floor = min(positive) / 10 if positive else 1e-16
+    from validation.accuracy_cost import draw_panels, family
+
+    n = max(len({family(p.method) for r in results if r.ok for p in r.points}), 1)
     with style.figure_style():
-        fig, ax = style.subplots(1, 1, width=style.DOUBLE_COLUMN, height=3.6)
-        for k, method in enumerate(dict.fromkeys(p.method for p in all_pts)):
-            pts = sorted((p for p in all_pts if p.method == method), key=lambda p: p.seconds)
-            ys = [p.error if p.error > 0 else floor for p in pts]
-            c = style.COLORS[k % len(style.COLORS)]
-            ax.plot([p.seconds for p in pts], ys, "o-", color=c, label=method)
-            for p, y in zip(pts, ys, strict=True):
-                if p.error <= 0:
-                    ax.plot([p.seconds], [y], "v", color=c, ms=8)
-            for x, y, lab in _labels(pts, ys):
-                ax.annotate(lab, (x, y), fontsize=5.5, xytext=(3, 4), textcoords="offset points",
-                            color=c)
-        front = pareto_front([p for p in all_pts if p.error > 0])
-        if front:
-            ax.plot([p.seconds for p in front], [p.error for p in front], "k--", lw=0.8,
-                    label="Pareto front")
-        for t in TARGETS:
-            ax.axhline(t, color="0.5", lw=0.6, ls=":")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.margins(x=0.08)
-        ax.set_xlabel("wall time per evaluation (s)")
-        ax.set_ylabel("relative error (–)")
-        ax.set_title(title, fontsize=8)
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+        fig = style.figure(width=max(style.DOUBLE_COLUMN, 3.4 * n), height=3.2)
+        draw_panels(fig, results, colors=style.COLORS, fontsize=7.0)
+        fig.suptitle(title, fontsize=8)
         for path in paths:
             fig.savefig(path)
-        import matplotlib.pyplot as plt
-
         plt.close(fig)
     return paths
 

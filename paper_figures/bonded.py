@@ -1,4 +1,4 @@
-"""Helpers of the bonded-DEM figures (issue 4): runs, fragments, block frame, impact measures.
+"""Helpers of the bonded-DEM figures: runs, fragments, block frame, impact measures.
 
 Everything here reads a :class:`dem.Result` (series, snapshots with ``bond_broken``,
 ``bonds``) and the pure functions of :mod:`dem.observables`.  When the scene or the modules
@@ -40,7 +40,7 @@ def bonded_runs(scene: str, specs: list[Any], tier: str, cache: Path | None, dat
     >>> bonded_runs("s2_zhao2017", [], "fast", None, None, RunLog())  # doctest: +SKIP
     Traceback (most recent call last):
     ...
-    paper_figures.core.FigureUnavailable: needs scene 's2_zhao2017' (issue 4)
+    paper_figures.core.FigureUnavailable: needs scene 's2_zhao2017' (the bonded DEM)
     """
     inj = normalise(data, scene)
     if inj is None:

@@ -52,8 +52,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--cache", default=str(DEFAULT_CACHE),
                    help=f"DEM run cache, shared with python -m validation (default {DEFAULT_CACHE})")
     p.add_argument("--study", default=None, metavar="DIR",
-                   help="full tier: read study-size runs from DIR (examples/study_runs.py "
-                        "layout) instead of computing them; values DIR lacks are left out")
+                   help="full tier: read study-size runs from DIR (the --out of python -m "
+                        "validation study: DIR/<scene>/<value>/) instead of computing them; "
+                        "values DIR lacks are left out")
     p.add_argument("--list", action="store_true", help="print the figure names and exit")
     return p
 

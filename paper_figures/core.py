@@ -10,8 +10,8 @@ Examples
 >>> from paper_figures.core import FigureUnavailable, scene_available
 >>> scene_available("s1_kink")
 True
->>> str(FigureUnavailable("needs scene 'x' (issue 4)"))
-"needs scene 'x' (issue 4)"
+>>> str(FigureUnavailable("needs scene 'x' (the bonded DEM)"))
+"needs scene 'x' (the bonded DEM)"
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ TIERS = ("fast", "full")
 DASK_MIN_RUNS = 4
 
 #: Scenes of the bonded-particle DEM and the issue that provides them.
-BONDED_SCENES = {"s2_zhao2017": "issue 4", "s3_zhao2018": "issue 4", "s4_lin2022": "issue 4"}
+BONDED_SCENES = {"s2_zhao2017": "the bonded DEM", "s3_zhao2018": "the bonded DEM", "s4_lin2022": "the bonded DEM"}
 
 
 class FigureUnavailable(RuntimeError):
@@ -64,10 +64,10 @@ class FigureUnavailable(RuntimeError):
     Examples
     --------
     >>> try:
-    ...     raise FigureUnavailable("needs scene 's2_zhao2017' (issue 4)")
+    ...     raise FigureUnavailable("needs scene 's2_zhao2017' (the bonded DEM)")
     ... except FigureUnavailable as exc:
     ...     print(exc)
-    needs scene 's2_zhao2017' (issue 4)
+    needs scene 's2_zhao2017' (the bonded DEM)
     """
 
 
@@ -106,17 +106,17 @@ def require_scene(name: str, issue: str | None = None) -> None:
     Examples
     --------
     >>> require_scene("s1_kink")
-    >>> require_scene("no_such_scene", "issue 9")
+    >>> require_scene("no_such_scene", "a test")
     Traceback (most recent call last):
     ...
-    paper_figures.core.FigureUnavailable: needs scene 'no_such_scene' (issue 9)
+    paper_figures.core.FigureUnavailable: needs scene 'no_such_scene' (a test)
     """
     if not scene_available(name):
-        who = issue or BONDED_SCENES.get(name, "issue 4")
+        who = issue or BONDED_SCENES.get(name, "the bonded DEM")
         raise FigureUnavailable(f"needs scene {name!r} ({who})")
 
 
-def require_module(module: str, names: Sequence[str] = (), issue: str = "issue 4") -> Any:
+def require_module(module: str, names: Sequence[str] = (), issue: str = "the bonded DEM") -> Any:
     """Import ``module`` and check it has ``names``; else :class:`FigureUnavailable`.
 
     Examples
@@ -126,7 +126,7 @@ def require_module(module: str, names: Sequence[str] = (), issue: str = "issue 4
     >>> require_module("dem.no_such_module")
     Traceback (most recent call last):
     ...
-    paper_figures.core.FigureUnavailable: needs module dem.no_such_module (issue 4)
+    paper_figures.core.FigureUnavailable: needs module dem.no_such_module (the bonded DEM)
     """
     try:
         found = importlib.util.find_spec(module) is not None
@@ -192,7 +192,7 @@ class RunLog:
                          f"(run wall time {sec:.1f} s)")
         for label, folder, sec, resumed in self.study:
             part = ", last part of a resumed run" if resumed else ""
-            lines.append(f"  {label}: read from the study folder {folder} (examples/study_runs.py; "
+            lines.append(f"  {label}: read from the study folder {folder} (python -m validation study; "
                          f"run wall time {sec / 60:.1f} min{part})")
         for label in self.missing:
             lines.append(f"  {label}: not in the study folder, left out of this figure")

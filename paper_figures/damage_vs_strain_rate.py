@@ -1,6 +1,6 @@
 """Damage ratio, fragment number and nominal size vs impact strain rate (Zhao 2017 Figs 9–10).
 
-Needs scene ``s2_zhao2017`` (issue 4).  Per slope angle: impact strain rate v_v/l (vertical
+Needs scene ``s2_zhao2017`` (the bonded DEM).  Per slope angle: impact strain rate v_v/l (vertical
 speed of the mass centre at the first floor contact over the initial block length along the
 slope, ``dem.observables.impact_strain_rate``), final damage ratio D
 (``dem.observables.damage_ratio``), number of fragments (≥ 10 bonded disks) and their mean
@@ -66,7 +66,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     Raises
     ------
     FigureUnavailable
-        "needs scene 's2_zhao2017' (issue 4)" while the scene does not exist.
+        "needs scene 's2_zhao2017' (the bonded DEM)" while the scene does not exist.
 
     Examples
     --------

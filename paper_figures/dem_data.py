@@ -2,7 +2,7 @@
 
 S1 figures use exactly the runs of the validation case ``deblasio2015_s1_dem`` (so the main job's
 cache serves them); the stress snapshots use one S1 run with a short snapshot interval.  The
-bonded scenes of issue 4 are used when ``dem.scene_names()`` lists them.
+bonded scenes are used when ``dem.scene_names()`` lists them.
 
 Injected data (``make(..., data=...)``) is normalised by :func:`normalise` to
 ``{scene_name: {key: Result}}`` with ``key`` the slope angle (deg) or the configuration name.
@@ -92,7 +92,7 @@ def _case_runs(module: str, tier: str) -> list[Any]:
 def s2_specs(tier: str) -> list[Any]:
     """S2 runs: those of the validation case ``zhao2017_s2_dem`` (the CI-size scene
     ``s2_zhao2017`` for the fast tier, ``s2_zhao2017_study`` for the full tier), else one per
-    slope of :data:`S2_SLOPES` (override ``slope_deg``, issue 4's API).
+    slope of :data:`S2_SLOPES` (override ``slope_deg``).
 
     Examples
     --------
@@ -108,7 +108,7 @@ def s2_specs(tier: str) -> list[Any]:
 
 
 def s3_specs(tier: str) -> list[Any]:
-    """S3 runs, one per configuration (override ``config``, issue 4's API); the full tier
+    """S3 runs, one per configuration (override ``config``); the full tier
     uses the study-size scene ``s3_zhao2018_study``.
 
     Examples

@@ -76,7 +76,7 @@ def deposit_extent(snapshots: list[dict[str, Any]]) -> tuple[float, float, float
 def fragment_labels(result: Any, snapshot: dict[str, Any]) -> np.ndarray | None:
     """Fragment id per disk (−1 debris) of a bonded snapshot, None without bonds.
 
-    Uses ``dem.observables.snapshot_fragments`` (issue 4).
+    Uses ``dem.observables.snapshot_fragments``.
 
     Examples
     --------
@@ -206,7 +206,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
             style.panel_label(cax, next(letters))
         paths = style.save(fig, out_dir, NAME)
     missing = "" if S2 in groups else (" Bonded S2 deposits coloured by fragment are added when scene "
-                                         "'s2_zhao2017' (issue 4) exists.")
+                                         "'s2_zhao2017' (the bonded DEM) exists.")
     paths.append(style.write_caption(
         out_dir, NAME, title="final deposits and cumulative mass along x [Zhao et al. 2017, Fig. 6]",
         shows=("Upper panels: the last snapshot of each run, disks at true size in x and y (m; kink at "

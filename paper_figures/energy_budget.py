@@ -1,6 +1,6 @@
 """Energy budget vs time and the balance residual (Zhao 2017 Fig. 5b).
 
-One run: the bonded S2 block at 70° when scene ``s2_zhao2017`` exists (issue 4; it adds the
+One run: the bonded S2 block at 70° when scene ``s2_zhao2017`` exists (it adds the
 fragmentation energy), else the S1 granular run at 60° of the validation case ``deblasio2015_s1_dem``.
 (a) potential (relative to its final value), kinetic, elastic, dissipated and fragmentation
 energy and their sum vs time, over E₀; (b) the relative balance residual
@@ -133,7 +133,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                + "; dashed: their sum (constant when the balance closes). (b) Relative residual of "
                "E_0 + W_ext = E_p + E_k + E_el + E_frag + E_diss (Result.energy_balance(), "
                f"dimensionless; max |residual| = {worst:.2g}). The dotted line is the first floor contact."
-               + ("" if scene == S2 else " The bonded S2 run (scene 's2_zhao2017', issue 4) replaces "
+               + ("" if scene == S2 else " The bonded S2 run (scene 's2_zhao2017') replaces "
                   "this one when it exists.")),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))

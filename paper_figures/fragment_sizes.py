@@ -3,7 +3,7 @@
 Per slope angle: the cumulative mass fraction passing P(d) of the final fragments
 (``dem.observables.snapshot_fragments`` → ``size_distribution``) vs the nominal size
 d = sqrt(A_f/A_0), and the Rosin–Rammler fit P = 1 − exp(−(d/d_c)^ν) of
-``dem.observables.fit_size_distribution``.  Without the scene (issue 4) :func:`make` raises
+``dem.observables.fit_size_distribution``.  Without the scene :func:`make` raises
 :class:`~paper_figures.core.FigureUnavailable`.
 
 Examples
@@ -47,7 +47,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     Raises
     ------
     FigureUnavailable
-        "needs scene 's2_zhao2017' (issue 4)" while the scene does not exist.
+        "needs scene 's2_zhao2017' (the bonded DEM)" while the scene does not exist.
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Jointed-block deposits and damage per subdomain (Zhao 2018 Figs 5–6); needs s3_zhao2018.
 
-Per joint configuration (override ``config``, issue 4): the final deposit coloured by
+Per joint configuration (override ``config``): the final deposit coloured by
 fragment, and the damage ratio in six diagonal layers from the bottom front to the top rear
 of the initial block (``dem.observables.damage_by_subdomain`` in the frame of
 ``dem.observables.block_frame``).
@@ -65,7 +65,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     Raises
     ------
     FigureUnavailable
-        "needs scene 's3_zhao2018' (issue 4)" while the scene does not exist.
+        "needs scene 's3_zhao2018' (the bonded DEM)" while the scene does not exist.
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Front/rear sub-block velocity and energy change vs joint strength (Lin 2022 Fig. 6).
 
-Needs scene ``s4_lin2022`` (issue 4; override ``config`` = T1…T6).  Sub-blocks are taken from
+Needs scene ``s4_lin2022`` (override ``config`` = T1…T6).  Sub-blocks are taken from
 the initial block frame (``dem.observables.block_frame``, u from the front): with one joint (T1–T3)
 front = u < l/2, rear = u > l/2; with two joints (T4–T6) front = u < l/3, rear = u > 2l/3
 (joints equally divide the block, docs/scenes.md#s4-lin2022).  "Before" and "after" are those
@@ -50,7 +50,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     Raises
     ------
     FigureUnavailable
-        "needs scene 's4_lin2022' (issue 4)" while the scene does not exist.
+        "needs scene 's4_lin2022' (the bonded DEM)" while the scene does not exist.
 
     Examples
     --------

@@ -1,6 +1,6 @@
 """Horizontal and vertical momentum vs normalised time for several slope angles (Zhao 2017 Fig. 8a).
 
-Rows: S1 granular (the runs of the validation case ``deblasio2015_s1_dem``) and, once issue 4 ships
+Rows: S1 granular (the runs of the validation case ``deblasio2015_s1_dem``) and, once the bonded scenes are present
 scene ``s2_zhao2017``, the bonded S2 block.  Time is (t − t_c)/sqrt(2H/g), counted from the
 first floor contact t_c of each run, with H the drop (release) height of the scene and g its
 gravity.
@@ -147,7 +147,7 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
                 style.panel_label(ax, "abcdef"[2 * row + j])
             axes[row, 1].legend(loc="lower right", title="○ first floor contact", title_fontsize=6.5)
         paths = style.save(fig, out_dir, NAME)
-    missing = "" if S2 in groups else (" The bonded S2 row is absent: scene 's2_zhao2017' (issue 4) "
+    missing = "" if S2 in groups else (" The bonded S2 row is absent: scene 's2_zhao2017' (the bonded DEM) "
                                          "does not exist yet.")
     paths.append(style.write_caption(
         out_dir, NAME, title="momentum components vs normalised time [Zhao et al. 2017, Fig. 8a]",

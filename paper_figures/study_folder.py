@@ -21,8 +21,9 @@ STUDY_FOLDER: list[Path] = []
 
 
 def use_study_folder(folder: str | Path | None) -> None:
-    """Read study-size runs from ``folder`` (the layout of ``examples/study_runs.py``:
-    ``folder/<scene>/<value>/result.npz``) for the full tier; None: stop doing so.
+    """Read study-size runs from ``folder`` (the layout that ``python -m validation study
+    --out folder`` links: ``folder/<scene>/<value>/result.npz``) for the full tier; None:
+    stop doing so.
 
     Runs of the full tier found there are read instead of being taken from the cache or
     computed; runs of a scene that has a folder there but lacks the value are **left out**

@@ -1,10 +1,14 @@
 """Tangjia Valley S5 (2D, synthetic profile): fragmentation, temperatures and energy over time.
 
-One run: the 10 s CI run of the validation case ``tangjia2020_s5_dem`` (scene ``s5_tangjia_ci``;
-both tiers — the study-size run is made by ``examples/tangjia_run.py``, not here).  (a) damage
-ratio and fragmentation energy vs time; (b) fragment count (≥ 10 disks) and F_D vs time;
-(c) mass-weighted granular temperatures T_v and T_R; (d) energy partition at the end
-(fractions of ΔE_p + W_ext).  No published Tangjia curves are drawn: they are not given.
+One run of the validation case ``tangjia2020_s5_dem`` (scene ``s5_tangjia_ci``, seed 1): in the
+fast tier its 40 s run (the 30 s settle phase and the first 10 s of the shaking), in the full
+tier its 120 s run (settle, 45 s of shaking, 45 s under gravity); the study-size run is made by
+``examples/tangjia_run.py``, not here.  The shaking window is shaded.  (a) damage ratio and
+fragmentation energy vs time; (b) fragment count (≥ 10 disks) and F_D vs time; (c)
+mass-weighted granular temperatures T_v and T_R; (d) the dissipation since the start of the
+shaking split into friction, collisions (normal dashpots) and other damping
+(:func:`dem.observables.tangjia.energy_partition_tangjia`).  No published Tangjia curves are
+drawn: they are not given.
 
 Examples
 --------
@@ -50,23 +54,29 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
     >>> import tempfile
     >>> make(Path(tempfile.mkdtemp()))  # doctest: +SKIP
     """
-    from dem.observables.energy import energy_partition
     from dem.observables.snapshot import snapshot_observables
-    from validation.cases.tangjia2020_s5_dem import MAIN
+    from dem.observables.tangjia import energy_partition_tangjia, shaking_window
+    from validation.cases.tangjia2020_s5_dem import FAST, FULL
 
     check_tier(tier)
     log = RunLog()
     if data is not None:
         r, log.injected = data, True
     else:
-        r = load_runs([MAIN], cache, log, tier=tier)[MAIN]
+        spec = FAST if tier == "fast" else FULL[0]
+        r = load_runs([spec], cache, log, tier=tier)[spec]
+    try:
+        window: tuple[float, float] | None = shaking_window(r)
+    except ValueError:             # a run without base shaking (tests): no window to shade
+        window = None
     s = r.series
     t = np.asarray(s["t"])
     obs = [snapshot_observables(r, sn, fits=True) for sn in r.snapshots]
     ts = np.array([o["t"] for o in obs])
-    ep = energy_partition(r, datum=0.0)
-    parts = [("kinetic", "kinetic"), ("friction", "friction"),
-             ("dashpots +\nlocal damping", "damping"), ("fragmentation", "fragmentation")]
+    t_start = window[0] if window else float(t[0])
+    ep = energy_partition_tangjia(s, t_start)
+    parts = [("friction", "friction_share"), ("collisions\n(dashpots)", "collision_share"),
+             ("other damping", "other_damping_share")]
     with style.figure_style():
         fig, axs = style.subplots(2, 2, width=style.DOUBLE_COLUMN, height=4.8)
         ax = axs[0, 0]
@@ -99,30 +109,37 @@ def make(out_dir: Path, *, tier: str = "fast", cache: Path | None = None,
         cx.set_ylabel("granular temperature (units in legend)")
         cx.legend(loc="upper left")
         style.panel_label(cx, "c")
+        if window:
+            t_hi = min(window[1], float(t[-1]))
+            for a in (ax, bx, cx):
+                a.axvspan(window[0], t_hi, color="0.9", zorder=0, lw=0)
         dx = axs[1, 1]
-        vals = [ep[f"{k}_fraction"] for _, k in parts]
+        vals = [ep[k] if np.isfinite(ep[k]) else 0.0 for _, k in parts]
         dx.bar(range(len(parts)), vals, color=style.COLORS[: len(parts)])
         dx.set_xticks(range(len(parts)), [lab for lab, _ in parts], rotation=15, fontsize=6.5)
-        if all(v > 0 for v in vals):
-            dx.set_yscale("log")
-        dx.set_ylabel("fraction of ΔE$_p$ + W$_{ext}$ (–)")
+        dx.set_ylim(0.0, 1.0)
+        dx.set_ylabel("share of the dissipation since the shaking start (–)")
         style.panel_label(dx, "d")
-        fig.suptitle(f"{r.meta.get('scene_name', 'run')}: ΔE$_p$ = {ep['released_potential']:.3g} J, "
-                     f"W$_{{ext}}$ = {ep['W_ext']:.3g} J, residual "
-                     f"{ep['residual_converted']:.1e}", fontsize=8)
+        fig.suptitle(f"{r.meta.get('scene_name', 'run')}: shaking from t = {t_start:.3g} s; "
+                     f"dissipated since then {ep['total']:.3g} J, "
+                     f"W$_{{ext}}$ = {ep['w_ext']:.3g} J", fontsize=8)
         paths = style.save(fig, out_dir, NAME)
     paths.append(style.write_caption(
         out_dir, NAME, title="Tangjia Valley S5: fragmentation, granular temperature and energy "
         "partition over time (2D bonded DEM, synthetic profile and record)",
-        shows=("Run of scene s5_tangjia_ci (radii x 2.45 of the study scene), first 10 s. (a) "
-               "damage ratio (broken / initial bonds) and fragmentation energy (elastic energy of "
+        shows=("Run of scene s5_tangjia_ci (radii x 2.45 of the study scene), seed 1: 30 s "
+               "settle under gravity, then the synthetic record (shaded: the shaking window; "
+               "the fast tier stops 10 s into it, the full tier runs the scene's 120 s). (a) "
+               "damage ratio (broken / initial bonds; the debonded joints count as broken, so "
+               "D starts at about 0.2) and fragmentation energy (elastic energy of "
                "the bonds at breakage) vs time; (b) number of fragments of >= 10 bonded disks "
                "and the degree of fragmentation F_D = M/m_max; (c) mass-weighted granular "
                "temperatures about the local rigid-body motion in neighbourhoods of 5 d50 "
-               "(dem.observables.granular); (d) energy partition at the end as fractions of the released "
-               "potential energy plus the work of the shaking terrain; 'dashpots + local "
-               "damping' is one term in the engine. No published curves: the study's results "
-               "are not given to rockboost."),
+               "(dem.observables.granular); (d) shares of the energy dissipated since the start "
+               "of the shaking: friction (disk-disk incl. the tangential dashpot, and "
+               "disk-terrain), collisions (normal dashpots, the paper's viscous damping) and "
+               "other (local) damping. No published curves: the study's results are not given "
+               "to rockboost."),
         data=log.text(),
         command=command_line(NAME, tier, cache, out_dir)))
     return paths

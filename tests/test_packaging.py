@@ -132,7 +132,8 @@ def test_cli_calls_read_installed_data(installed):
     """Small calls through the installed scripts: the shipped scenes, a scene with a profile
     CSV, the boost ratio, the validation case list."""
     _, py, bindir, env, tmp, _ = installed
-    scenes = _run([str(bindir / "rockboost-dem"), "scenes"], tmp, env).split()
+    scenes = [line.split()[0] for line in
+              _run([str(bindir / "rockboost-dem"), "scenes"], tmp, env).splitlines()]
     assert sorted(scenes) == sorted(p.stem for p in (ROOT / "dem" / "scenes").glob("*.toml"))
     info = _run([str(bindir / "rockboost-dem"), "info", "s5_tangjia_ci"], tmp, env)
     assert "dt =" in info
@@ -141,5 +142,6 @@ def test_cli_calls_read_installed_data(installed):
     expected = _run([sys.executable, *ratio], ROOT, dict(os.environ))
     assert "boost ratio F" in expected
     assert _run([str(py), *ratio], tmp, env) == expected
-    cases = _run([str(bindir / "rockboost-validate"), "--list"], tmp, env).split()
+    cases = [line.split()[0] for line in
+             _run([str(bindir / "rockboost-validate"), "--list"], tmp, env).splitlines()]
     assert "multipaper_closedforms_analytic" in cases

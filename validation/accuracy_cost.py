@@ -3,9 +3,10 @@
 A *study* (:class:`CostStudy`) produces one series of :class:`CostPoint` (method, setting,
 error, seconds).  The analytic studies time :func:`boost.lab_frame_boost_ratio` with
 ``method="quad"`` at several tolerances and ``method="mc"`` at several sample counts, against
-``method="exact"``.  The report gets a table (:func:`table_rows`), a log-log Pareto plot
+``method="exact"``.  The report gets a table (:func:`table_rows`), a log-log figure
 (:func:`pareto_plot`) and one sentence per method naming the cheapest setting that reaches
-10 %, 1 % and 0.1 % error (:func:`summary_sentences`).
+10 %, 1 % and 0.1 % error (:func:`summary_sentences`).  The figure has one panel per
+method family (:func:`draw_panels`).
 
 **Adding DEM series** (particles per block, dt safety factor, stiffness): append a
 :class:`CostStudy` to :data:`STUDIES` (or pass ``studies=`` to :func:`run_studies`) with
@@ -46,6 +47,8 @@ __all__ = [
     "STUDIES",
     "StudyResult",
     "cheapest",
+    "draw_panels",
+    "family",
     "pareto_plot",
     "run_studies",
     "summary_sentences",
@@ -515,10 +518,102 @@ def pareto_front(points: Sequence[CostPoint]) -> list[CostPoint]:
     return front
 
 
-def pareto_plot(results: Sequence[StudyResult], path: str | Path, *, title: str = "") -> Path:
-    """Log-log plot of error vs seconds per evaluation, one series per method; Pareto front dashed.
+def family(method: str) -> str:
+    """The method family of a series label (one panel of the accuracy-cost figure).
 
-    Points with zero error (the reference itself) are drawn at the bottom edge as triangles.
+    ``"lab-frame quad"`` → ``"lab-frame model (analytic)"``; ``"DEM burst: dt"`` →
+    ``"DEM burst"``; anything else is its own family.
+
+    Examples
+    --------
+    >>> family("lab-frame mc"), family("DEM burst: stiffness"), family("other")
+    ('lab-frame model (analytic)', 'DEM burst', 'other')
+    """
+    if method.startswith("lab-frame"):
+        return "lab-frame model (analytic)"
+    return method.split(":")[0].strip()
+
+
+#: Errors below this are drawn on the panel's floor (the y range stops there).
+ERROR_FLOOR = 1e-9
+
+
+def draw_panels(fig: Any, results: Sequence[StudyResult], *, colors: Sequence[str] | None = None,
+                fontsize: float = 7.0) -> list[Any]:
+    """Draw the accuracy-cost figure into ``fig``: one panel per method :func:`family`.
+
+    Cost (wall time per evaluation, s) on x, relative error on y, both logarithmic; one
+    labelled curve per method, each point labelled by its setting; a zero error (the
+    reference itself) is drawn on the panel's floor with a star and the word "exact"; the y
+    range spans the panel's non-zero errors from :data:`ERROR_FLOOR` up, and smaller errors
+    (e.g. rounding, 1e-16) sit on the floor as downward triangles with one label giving the
+    largest of them; dotted lines mark the 10 %, 1 %, 0.1 %
+    targets, labelled at the right edge.  Returns the axes.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> r = StudyResult("m", "d.", [CostPoint("m", "n=10", 10, 0.05, 1e-3),
+    ...                            CostPoint("m", "exact", 0, 0.0, 1e-4)])
+    >>> len(draw_panels(plt.figure(), [r]))
+    1
+    """
+    pts_all = [p for r in results if r.ok for p in r.points]
+    fams = list(dict.fromkeys(family(p.method) for p in pts_all))
+    if not fams:
+        return []
+    axes = fig.subplots(1, len(fams), squeeze=False)[0]
+    cyc = list(colors) if colors else [f"C{k}" for k in range(10)]
+    for ax, fam in zip(axes, fams, strict=True):
+        pts = [p for p in pts_all if family(p.method) == fam]
+        nonzero = [p.error for p in pts if p.error > 0 and math.isfinite(p.error)]
+        top = max(nonzero + [TARGETS[0]]) * 3
+        shown = [e for e in nonzero if e >= ERROR_FLOOR]
+        low = max(min(shown) if shown else ERROR_FLOOR, ERROR_FLOOR) / 10
+        for k, method in enumerate(dict.fromkeys(p.method for p in pts)):
+            c = cyc[k % len(cyc)]
+            mp = sorted((p for p in pts if p.method == method), key=lambda p: p.seconds)
+            ys = [min(max(p.error, low), top) if p.error > 0 else low for p in mp]
+            xs = [p.seconds for p in mp]
+            ax.plot(xs, ys, "o-", color=c, ms=3.5, lw=1.0, label=method)
+            under = [(p, x, y) for p, x, y in zip(mp, xs, ys, strict=True) if 0 < p.error < low]
+            for p, x, y in zip(mp, xs, ys, strict=True):
+                if p.error <= 0:
+                    ax.plot([x], [y], "*", color=c, ms=9)
+                    text = "exact"
+                elif p.error < low:
+                    ax.plot([x], [y], "v", color=c, ms=6)
+                    continue
+                else:
+                    text = p.setting.split("=")[-1]
+                ax.annotate(text, (x, y), fontsize=fontsize - 1.5, xytext=(3, 3),
+                            textcoords="offset points", color=c)
+            if under:  # one label for the points below the axis (their settings: the table)
+                worst = max(p.error for p, _, _ in under)
+                ax.annotate(f"{len(under)} setting(s): error <= {worst:.1e}, below the axis",
+                            (under[0][1], under[0][2]), fontsize=fontsize - 1.5, xytext=(3, 6),
+                            textcoords="offset points", color=c)
+        for t in TARGETS:
+            if low < t < top:
+                ax.axhline(t, color="0.6", lw=0.6, ls=":")
+                ax.annotate(f"{t * 100:g} %", (1.0, t), xycoords=("axes fraction", "data"),
+                            fontsize=fontsize - 1.5, color="0.4", ha="right", va="bottom")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_ylim(low / 1.5, top)
+        ax.margins(x=0.12)
+        ax.set_title(fam, fontsize=fontsize + 1)
+        ax.set_xlabel("wall time per evaluation (s)", fontsize=fontsize)
+        ax.set_ylabel("relative error (-)", fontsize=fontsize)
+        ax.tick_params(labelsize=fontsize - 1)
+        ax.legend(fontsize=fontsize - 1, loc="best")
+    return list(axes)
+
+
+def pareto_plot(results: Sequence[StudyResult], path: str | Path, *, title: str = "") -> Path:
+    """The accuracy-cost figure (:func:`draw_panels`: one panel per method family) as a PNG.
 
     Examples
     --------
@@ -534,31 +629,10 @@ def pareto_plot(results: Sequence[StudyResult], path: str | Path, *, title: str 
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    all_pts = [p for r in results if r.ok for p in r.points]
-    positive = [p.error for p in all_pts if p.error > 0]
-    floor = min(positive) / 10 if positive else 1e-16
-    for method in dict.fromkeys(p.method for p in all_pts):
-        pts = sorted((p for p in all_pts if p.method == method), key=lambda p: p.seconds)
-        xs = [p.seconds for p in pts]
-        ys = [p.error if p.error > 0 else floor for p in pts]
-        (line,) = ax.plot(xs, ys, "o-", label=method)
-        for p, y in zip(pts, ys, strict=True):
-            if p.error <= 0:
-                ax.plot([p.seconds], [y], "v", color=line.get_color(), ms=9)
-            ax.annotate(p.setting.split("=")[-1], (p.seconds, y), fontsize=6, xytext=(3, 3),
-                        textcoords="offset points")
-    front = pareto_front([p for p in all_pts if p.error > 0])
-    if front:
-        ax.plot([p.seconds for p in front], [p.error for p in front], "k--", lw=0.8, label="Pareto front")
-    for t in TARGETS:
-        ax.axhline(t, color="grey", lw=0.5, ls=":")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall time per evaluation (s)")
-    ax.set_ylabel("relative error (-)")
-    ax.set_title(title or "accuracy vs cost", fontsize=9)
-    ax.legend(fontsize=7)
+    n = max(len({family(p.method) for r in results if r.ok for p in r.points}), 1)
+    fig = plt.figure(figsize=(4.6 * n, 4.0))
+    draw_panels(fig, results)
+    fig.suptitle(title or "accuracy vs cost", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

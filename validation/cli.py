@@ -18,6 +18,7 @@ line on stderr (:mod:`dem.cli_errors`).
 from __future__ import annotations
 
 import argparse
+import re
 import shlex
 import sys
 import time
@@ -38,6 +39,7 @@ from validation.core import (
     run_case,
     set_seed,
 )
+from validation.progress import Progress, estimate_seconds
 from validation.registry import all_cases, select
 from validation.report import Report, text_table, write_report
 from validation.sweep import Runner, RunRecord, check_scheduler, dem_runner, sweep
@@ -115,8 +117,8 @@ def main(
 
     Examples
     --------
-    >>> main(["--list"])  # doctest: +ELLIPSIS
-    deblasio2015_burst_dem
+    >>> main(["--list"])  # doctest: +ELLIPSIS, +NORMALIZE_WHITESPACE
+    deblasio2015_burst_dem DEM "burst at the kink" vs the sector formula and the lab-frame model.
     ...
     0
     """
@@ -130,14 +132,46 @@ def main(
                    lambda: _main(args, argv, cases, studies, runner))
 
 
+def case_description(case: Case) -> str:
+    """One line on ``case``: the first docstring line of its module in
+    :mod:`validation.cases`, else the first line of its claim; ``(--full only)`` when it runs
+    only in the full tier.
+
+    Examples
+    --------
+    >>> from validation.registry import all_cases
+    >>> case_description(all_cases()[0])
+    'DEM "burst at the kink" vs the sector formula and the lab-frame model.'
+    """
+    module = sys.modules.get(getattr(case.evaluate, "__module__", None) or "")
+    doc = (module.__doc__ or "").strip() if module is not None else ""
+    if not (module is not None and module.__name__.startswith("validation.cases.") and doc):
+        doc = case.claim.strip()
+    line = doc.splitlines()[0] if doc else ""
+    line = re.sub(r"(?::\w+:)?`+([^`]*)`+", r"\1", line)  # reST roles and literals as plain text
+    return f"{line} (--full only)" if case.tier == "full" else line
+
+
+def cases_text(cases: Sequence[Case]) -> str:
+    """The ``--list`` output: one case a line, its name and :func:`case_description`.
+
+    Examples
+    --------
+    >>> from validation.registry import all_cases
+    >>> cases_text(all_cases()).splitlines()[0].split()[0]
+    'deblasio2015_burst_dem'
+    """
+    w = max((len(c.name) for c in cases), default=0)
+    return "\n".join(f"{c.name:<{w}}  {case_description(c)}".rstrip() for c in cases)
+
+
 def _main(args: argparse.Namespace, argv: Sequence[str] | None, cases: Sequence[Case] | None,
           studies: Sequence[CostStudy] | None, runner: Runner | None) -> int:
     from dem.io import OutputError, check_out_dir
 
     all_ = list(cases) if cases is not None else all_cases()
     if args.list:
-        for c in all_:
-            print(c.name)
+        print(cases_text(all_))
         return 0
     tier = "full" if args.full else "fast"
     try:
@@ -173,10 +207,14 @@ def _main(args: argparse.Namespace, argv: Sequence[str] | None, cases: Sequence[
         runs_by, broken = _gather_runs(chosen, chosen_studies, tier)
         all_specs = [s for specs in runs_by.values() for s in specs]
         records: dict[RunSpec, RunRecord] = {}
+        prog = None if args.quiet else Progress(workers=1 if args.no_dask else args.workers)
         if all_specs:
             records = sweep(
                 all_specs, runner or dem_runner(), cache, use_dask=not args.no_dask, scheduler=args.scheduler,
-                n_workers=args.workers, progress=not args.quiet,
+                n_workers=args.workers, progress=False,
+                on_plan=None if prog is None else
+                (lambda todo, cached: prog.plan([(s, estimate_seconds(s)) for s in todo], cached)),
+                on_done=None if prog is None else prog.finished,
             )
 
         outcomes: list[Outcome] = []
@@ -191,9 +229,13 @@ def _main(args: argparse.Namespace, argv: Sequence[str] | None, cases: Sequence[
                 outcomes += rows_for_unavailable(c, "error", msg, sum(records[s].seconds for s in specs))
                 continue
             mine = {s: records[s] for s in specs}
+            if prog is not None:
+                prog.stage(f"evaluating {c.name}")
             outcomes += run_case(c, mine, tier, run_seconds=sum(r.seconds for r in mine.values() if not r.cached))
 
         study_results: list[StudyResult] = []
+        if prog is not None and chosen_studies:
+            prog.stage(f"accuracy-cost study ({len(chosen_studies)} series)")
         for st in chosen_studies:
             if st.name in broken:
                 study_results.append(StudyResult(st.name, st.describe, [], f"error: {broken[st.name]}"))
@@ -206,12 +248,14 @@ def _main(args: argparse.Namespace, argv: Sequence[str] | None, cases: Sequence[
             cases=chosen, outcomes=outcomes, runs=records, studies=study_results, studies_note=note,
             seconds=time.perf_counter() - t_start,
         )
+        if prog is not None:
+            prog.stage(f"writing the report and its figures into {out}")
         path = write_report(report, out)
     finally:
         reset_seed(token)
     if not args.quiet:
         print(text_table(outcomes))
         n_fail = len(failing(outcomes))
-        print(f"\n{len(outcomes)} rows; {n_fail} fail the job (expected to agree but do not, or error). "
+        print(f"\n{len(outcomes)} rows; {n_fail} fail the job (expected to agree but do not, or error).\n"
               f"Report: {path}")
     return report.exit_status

@@ -22,7 +22,7 @@ results into one or more :class:`Outcome` rows, each with a verdict:
     the case (or one of its runs) raised; the message is kept in the reason;
 ``"not run"``
     a prerequisite the case declares (:class:`Requirement`) is not available yet — e.g. the
-    bonded-particle DEM of a later issue.  The case's declared reference values are still
+    bonded-particle DEM when it is not installed.  The case's declared reference values are still
     listed, so nothing is silently skipped.
 
 Every outcome carries its **source** (:data:`SOURCES`), what the reference is:
@@ -476,7 +476,7 @@ def compare(
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Requirement:
-    """A prerequisite of a case (a package feature another issue provides).
+    """A prerequisite of a case (a package feature the case needs).
 
     Parameters
     ----------
@@ -486,18 +486,18 @@ class Requirement:
         ``check() -> str | None``: ``None`` when available, else why not (e.g. the missing
         attribute).  Must be cheap and must not raise.
     provided_by : str
-        Where it comes from, e.g. ``"issue 4"``.
+        Where it comes from, e.g. ``"the bonded DEM"``.
     missing_verdict : str
         Verdict of the case's rows while it is missing: ``"not run"`` (a declared future
         feature) or ``"error"`` (it should exist and its absence is a fault).
 
     Examples
     --------
-    >>> r = Requirement("answer", lambda: None, "issue 0")
+    >>> r = Requirement("answer", lambda: None, "a test")
     >>> r.missing() is None
     True
-    >>> Requirement("x", lambda: "no x", "issue 9").missing()
-    'needs x (issue 9): no x'
+    >>> Requirement("x", lambda: "no x", "a test").missing()
+    'needs x (a test): no x'
     """
 
     name: str
@@ -510,8 +510,8 @@ class Requirement:
 
         Examples
         --------
-        >>> Requirement("y", lambda: 1 / 0, "issue 9").missing()
-        'needs y (issue 9): check raised ZeroDivisionError: division by zero'
+        >>> Requirement("y", lambda: 1 / 0, "a test").missing()
+        'needs y (a test): check raised ZeroDivisionError: division by zero'
         """
         try:
             why = self.check()
@@ -580,9 +580,11 @@ class Case:
     --------
     >>> c = Case("demo", "1 equals 1.", "analytic vs analytic",
     ...          lambda results, tier: [compare("demo", "one", 1.0, 1.0, "-", atol=0,
-    ...                                         why="exact")])
+    ...                                         why="exact")], source="closed_form")
     >>> [o.verdict for o in run_case(c, {}, "fast")]
     ['agrees']
+    >>> [o.verdict for o in run_case(replace(c, source="internal"), {}, "fast")]
+    ['consistent']
     """
 
     name: str
@@ -739,7 +741,7 @@ def failing(outcomes: Iterable[Outcome]) -> list[Outcome]:
 
     An error fails the job even in a case not expected to agree: a known disagreement is
     only documented when the comparison actually ran.  (``"not run"`` rows of a case not
-    expected to agree do not fail: their prerequisite is another issue's.)
+    expected to agree do not fail: their prerequisite is missing.)
 
     Examples
     --------
@@ -844,8 +846,8 @@ def wall_text(seconds: float | None) -> str:
 
     Examples
     --------
-    >>> wall_text(0.0123), wall_text(3.46), wall_text(850.0), wall_text(842.0 * 1.0 + 0), wall_text(None)
-    ('0.01 s', '3.5 s', '850 s', '842 s', '—')
+    >>> wall_text(0.0123), wall_text(3.46), wall_text(850.0), wall_text(None)
+    ('0.01 s', '3.5 s', '850 s', '—')
     >>> wall_text(1000.0), wall_text(7560.0)
     ('17 min', '2.1 h')
     """

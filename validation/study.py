@@ -50,6 +50,7 @@ Examples
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import dataclasses
 import functools
@@ -495,6 +496,43 @@ def _load(directory: Path) -> dict[str, Any]:
     return _write_observables(result, directory, keep)
 
 
+#: file under the cache holding the scene content hash of each run asked for
+HASH_INDEX = ".scene-hashes.json"
+
+
+@dataclass(frozen=True)
+class _IndexedHash:
+    """``Runner.scene_hash`` remembered in ``CACHE/.scene-hashes.json`` per code version
+    and spec: a rerun or ``--table-only`` finds its runs without building the packings
+    again (tens of seconds each at study size).  The code version covers the scene files,
+    so a remembered hash is the one the scene would give."""
+
+    cache_dir: str
+    code_version: str
+
+    def _read(self) -> dict[str, str]:
+        try:
+            return dict(json.loads((Path(self.cache_dir) / HASH_INDEX).read_text()))
+        except (OSError, ValueError, TypeError):
+            return {}
+
+    def __call__(self, scene: str, overrides: Mapping[str, Any]) -> str:
+        import dem
+        from dem.io import write_text_atomic
+
+        key = f"{self.code_version} {RunSpec(scene, overrides).canonical()}"
+        known = self._read().get(key)
+        if isinstance(known, str) and known:
+            return known
+        h = str(dem.load_scene(scene, **dict(overrides)).content_hash())
+        index = self._read()
+        index[key] = h
+        with contextlib.suppress(OSError):  # an unwritable index only costs time
+            Path(self.cache_dir).mkdir(parents=True, exist_ok=True)
+            write_text_atomic(Path(self.cache_dir) / HASH_INDEX, json.dumps(index, indent=0))
+        return h
+
+
 def study_runner(cache_dir: str | os.PathLike[str],
                  checkpoint_every: int = CHECKPOINT_EVERY) -> Runner:
     """The DEM runner of :func:`validation.sweep.dem_runner`, checkpointed and resumed.
@@ -511,10 +549,11 @@ def study_runner(cache_dir: str | os.PathLike[str],
     if not isinstance(checkpoint_every, int) or checkpoint_every < 1:
         raise ValueError(f"--checkpoint-every {checkpoint_every}: valid range [1, inf) samples")
     base = dem_runner()
+    root = str(Path(cache_dir).resolve())
     return dataclasses.replace(
-        base, run=_CheckpointedRun(str(Path(cache_dir).resolve()), base.code_version,
-                                   checkpoint_every),
-        save=_save, load=_load, name="dem-study")
+        base, run=_CheckpointedRun(root, base.code_version, checkpoint_every),
+        scene_hash=_IndexedHash(root, base.code_version), save=_save, load=_load,
+        name="dem-study")
 
 
 # --------------------------------------------------------------------------------------------
@@ -917,6 +956,21 @@ def link_runs(results: Sequence[PointResult], out: str | os.PathLike[str]) -> li
 # --------------------------------------------------------------------------------------------
 # Command line: python -m validation study ...
 # --------------------------------------------------------------------------------------------
+def _known_observables(family: str, boost_only: bool) -> list[str]:
+    """Scalar observables :func:`observables` gives for ``family`` (S4's sub-block
+    changes aside)."""
+    if boost_only:
+        return ["boost", "t_end", "steps"]
+    out = ["boost", "damage", "fragments", "weibull_d_c", "weibull_nu", "weibull_r2",
+           "E_frag_over_E0", "E_diss_over_E0", "residual", "L_s", "L95", "L_c", "H_over_L",
+           "t_end", "steps"]
+    if family == "s3":
+        out += ["front_speed", "front_over_vp", "v_p", "boost_fragments"]
+    if family == "s4":
+        out += ["t_before", "t_after"]
+    return out
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> Any:  # one line, through dem.cli_errors.guarded
         from dem.cli_errors import UsageError
@@ -994,6 +1048,14 @@ def _main(argv: Sequence[str] | None, runner: Runner | None) -> int:
     if a.workers is not None and not 1 <= a.workers <= 1024:
         raise UsageError(f"--workers {a.workers}: valid range [1, 1024]")
     names = a.observables or (["boost"] if a.boost_only else list(fam.observables))
+    known = _known_observables(a.family, a.boost_only)
+    bad = [n for n in names if n not in known and not (
+        a.family == "s4" and not a.boost_only and n.startswith("sub_blocks."))]
+    if bad:
+        raise UsageError(f"--observables {' '.join(bad)}: valid for {a.family}"
+                         f"{' --boost-only' if a.boost_only else ''} are {' '.join(known)}"
+                         + (" sub_blocks.<front|middle|rear|whole>.<quantity>"
+                            if a.family == "s4" and not a.boost_only else ""))
     points = study_points(a.family, a.values or list(fam.values), a.seeds, a.sizes, a.tier,
                           boost_only=a.boost_only)
     out = Path(a.out)

@@ -411,6 +411,8 @@ def sweep(
     n_workers: int = 2,
     progress: bool = True,
     clean_stale_after_s: float = 6 * 3600.0,
+    on_done: Callable[[RunRecord], None] | None = None,
+    on_plan: Callable[[list[RunSpec], int], None] | None = None,
 ) -> dict[RunSpec, RunRecord]:
     """Run every spec not yet cached; return a record per (unique) spec.
 
@@ -434,6 +436,11 @@ def sweep(
     clean_stale_after_s : float
         Temporary directories older than this (s) are removed before the sweep (a run in
         flight in another sweep sharing the cache is younger; 0 removes them all).
+    on_done : callable, optional
+        ``on_done(record)`` after each executed run finishes (or fails), e.g. a progress
+        line (:class:`validation.progress.Progress`).
+    on_plan : callable, optional
+        ``on_plan(specs_to_run, n_cached)`` once, before any run starts.
 
     Returns
     -------
@@ -478,6 +485,8 @@ def sweep(
         else:
             todo.append((spec, key))
     _clean_stale(root, clean_stale_after_s)
+    if on_plan is not None:
+        on_plan([spec for spec, _ in todo], len(records))
     if not todo:
         return {s: records[s] for s in unique}
     root.mkdir(parents=True, exist_ok=True)
@@ -496,6 +505,8 @@ def sweep(
                 )
             else:
                 records[spec] = RunRecord(spec, key, None, 0.0, False, err)
+        if on_done is not None:
+            on_done(records[by_key[key][0]])
 
     bar = tqdm(total=len(by_key), desc="DEM runs", unit="run", disable=not progress, file=sys.stderr)
     try:

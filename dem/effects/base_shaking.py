@@ -41,14 +41,15 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
-from numba import njit
 
 from dem.effects.base import Effect, Output, Param, SceneError, accumulated
 
 
-@njit(cache=True)
-def shake_state(t, shake):
-    """Terrain displacement and velocity (ux, uy, vx, vy) at time ``t`` from the table."""
+def _shake_state(t, shake):
+    """Terrain displacement and velocity (ux, uy, vx, vy) at time ``t`` from the table.
+
+    Plain Python; the module attribute ``shake_state`` is its Numba-compiled form.
+    """
     k = shake.shape[0]
     if k == 0:
         return 0.0, 0.0, 0.0, 0.0
@@ -63,6 +64,25 @@ def shake_state(t, shake):
     g = 1.0 - f
     return (g * shake[i, 1] + f * shake[i + 1, 1], g * shake[i, 2] + f * shake[i + 1, 2],
             g * shake[i, 3] + f * shake[i + 1, 3], g * shake[i, 4] + f * shake[i + 1, 4])
+
+
+def __getattr__(name: str) -> Any:
+    """``shake_state``: :func:`_shake_state` compiled by Numba on first use, so that importing
+    the effects (``import dem``, scene loading) does not import Numba.
+
+    Examples
+    --------
+    >>> from dem.effects.base_shaking import shake_state
+    >>> shake_state(0.5, np.array([[0.0, 0.0, 0.0, 0.0, 0.0], [1.0, 2.0, 0.0, 4.0, 0.0]]))
+    (1.0, 0.0, 2.0, 0.0)
+    """
+    if name == "shake_state":
+        from numba import njit
+
+        fn = njit(cache=True)(_shake_state)
+        globals()["shake_state"] = fn
+        return fn
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def read_record(path: str | Path, azimuth_deg: float | None = None) -> tuple[np.ndarray, ...]:

@@ -4,6 +4,13 @@ The generated source is written to a file under the kernel cache directory (defa
 ``~/.cache/rockboost/kernels``, override with ``ROCKBOOST_KERNEL_CACHE``) named by the
 hash of its text, imported as a module and compiled by Numba with ``cache=True``: a
 second run of a scene with the same effects neither regenerates nor recompiles.
+
+The cache heals itself: before a kernel module is imported, Numba's cache files of it
+(``__pycache__/<module>.*.nbi|nbc``) are read back (:func:`verify_numba_cache`); a damaged
+one (a truncated or garbled pickle) is moved aside to ``<cache>/damaged/`` with a warning
+naming it, and the kernel is compiled again.  A cache directory that cannot be written
+is replaced, with one warning, by a temporary directory of this process (the kernels are
+then compiled in each process).
 """
 
 from __future__ import annotations
@@ -12,8 +19,13 @@ import functools
 import hashlib
 import importlib.util
 import os
+import pickle
 import re
+import shutil
 import sys
+import tempfile
+import uuid
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -25,8 +37,27 @@ _LOADED: dict[str, Any] = {}
 _IMPORT = re.compile(r"^from (dem[.\w]*) import ", re.M)
 
 
+#: the stand-in for an unwritable cache directory, by the directory it stands in for
+_FALLBACK: dict[str, Path] = {}
+
+
+def _writable(path: Path) -> bool:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / f".probe-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+        probe.write_bytes(b"")
+        probe.unlink()
+        (path / "__pycache__").mkdir(exist_ok=True)
+        return os.access(path / "__pycache__", os.W_OK)
+    except OSError:
+        return False
+
+
 def cache_dir() -> Path:
     """The directory of the generated kernel files (created if missing).
+
+    When it cannot be written, a temporary directory of this process stands in for it
+    (one warning per process): the kernels are then compiled afresh in each process.
 
     Examples
     --------
@@ -35,8 +66,83 @@ def cache_dir() -> Path:
     """
     root = os.environ.get("ROCKBOOST_KERNEL_CACHE")
     path = Path(root) if root else Path.home() / ".cache" / "rockboost" / "kernels"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    key = str(path)
+    if key in _FALLBACK:
+        return _FALLBACK[key]
+    if _writable(path):
+        return path
+    tmp = Path(tempfile.mkdtemp(prefix="rockboost-kernels-"))
+    _FALLBACK[key] = tmp
+    warnings.warn(f"kernel cache {path} is not writable: compiling into {tmp} for this "
+                  "process (set ROCKBOOST_KERNEL_CACHE to a writable folder to keep kernels)",
+                  RuntimeWarning, stacklevel=2)
+    return tmp
+
+
+def _pickles_intact(data: bytes, count: int) -> None:
+    """Walk the opcodes of ``count`` consecutive pickles filling ``data`` (Numba's index
+    file holds its version and its table, a data file one pickle) without building any
+    object (which would import the kernel module itself); raise when they are cut short,
+    garbled or followed by stray bytes."""
+    import io
+    import pickletools
+
+    fh = io.BytesIO(data)
+    for _ in range(count):
+        for _op in pickletools.genops(fh):
+            pass
+    if fh.tell() != len(data):
+        raise pickle.UnpicklingError(f"{len(data) - fh.tell()} stray bytes after the pickle")
+
+
+def verify_numba_cache(module_path: Path) -> list[Path]:
+    """Read back Numba's cache files of the kernel module at ``module_path``; move the
+    damaged ones (and the rest of that function's entries) aside to ``damaged/`` with a
+    warning naming them, so that Numba compiles the kernel again.  Returns what was moved.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp()); (d / "__pycache__").mkdir()
+    >>> _ = (d / "__pycache__" / "k.advance-1.py311.1.nbc").write_bytes(b"\\x80\\x04trunc")
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     moved = verify_numba_cache(d / "k.py")
+    >>> [p.parent.name for p in moved], "damaged" in str(w[0].message)
+    (['damaged'], True)
+    """
+    cache = module_path.parent / "__pycache__"
+    if not cache.is_dir():
+        return []
+    stem = module_path.stem
+    bad: dict[str, str] = {}
+    for f in sorted(cache.glob(f"{stem}.*.nb[ic]")):
+        try:
+            _pickles_intact(f.read_bytes(), 2 if f.suffix == ".nbi" else 1)
+        except Exception as exc:  # a damaged pickle raises many kinds of errors
+            func = f.name[len(stem) + 1:].split(".", 1)[0]  # e.g. "advance-109"
+            bad.setdefault(func, f"{f.name}: {type(exc).__name__}: {exc}")
+    moved: list[Path] = []
+    if not bad:
+        return moved
+    aside = module_path.parent / "damaged"
+    aside.mkdir(exist_ok=True)
+    for func, why in bad.items():
+        for f in sorted(cache.glob(f"{stem}.{func}.*")):
+            target = aside / f"{f.name}.{uuid.uuid4().hex[:8]}"
+            try:
+                shutil.move(str(f), target)
+                moved.append(target)
+            except OSError:
+                try:
+                    f.unlink()
+                except OSError:
+                    continue
+        warnings.warn(f"kernel cache file {cache / why.split(':', 1)[0]} is damaged "
+                      f"({why.split(': ', 1)[1]}); moved aside to {aside}, compiling the "
+                      "kernel again", RuntimeWarning, stacklevel=3)
+    return moved
 
 
 @functools.cache
@@ -89,10 +195,15 @@ def build_kernel(effects: list[Any], scene: Any) -> tuple[Any, KernelLayout, str
     if modname in _LOADED:
         # the file it was imported from (the cache directory may have changed since)
         return _LOADED[modname], lay, str(_LOADED[modname].__file__)
-    if not path.exists() or path.read_text() != src:
-        tmp = path.with_suffix(f".tmp{os.getpid()}")
+    try:
+        current = path.read_text() if path.exists() else None
+    except (OSError, UnicodeDecodeError):
+        current = None
+    if current != src:
+        tmp = path.with_suffix(f".tmp{os.getpid()}-{uuid.uuid4().hex[:8]}")
         tmp.write_text(src)
         os.replace(tmp, path)
+    verify_numba_cache(path)
     spec = importlib.util.spec_from_file_location(modname, path)
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)

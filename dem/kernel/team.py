@@ -130,7 +130,7 @@ _ADVANCE_TEAM = '''@njit(cache=True, parallel=True)
             team_chunk({chunk_call})
         if ctl[CTL_FAILED] != 0:
             # leave by the loop: a ``return`` here was seen to still apply the half
-            # kick below (Numba 0.68, parallel=True; tests/dem/test_parallel_kernels.py)
+            # kick below (Numba 0.68, parallel=True; tests/dem/kernel/test_parallel_kernels.py)
             break
         first = False
         it = ctl[CTL_IT]

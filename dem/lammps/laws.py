@@ -61,7 +61,6 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
 
 from dem import laws as _dem_laws
 
@@ -238,6 +237,8 @@ def _clamped_ode(zeta: float, rtol: float) -> tuple[float, float]:
     if zeta == 0.0:
         return 1.0, math.pi
     t_end = 2.0 * math.pi  # t* <= π for every ζ >= 0
+    from scipy.integrate import solve_ivp  # ~0.5 s to import: only when the ODE is solved
+
     sol = solve_ivp(
         rhs, (0.0, t_end), [0.0, 1.0], method="DOP853", rtol=rtol, atol=rtol * 1e-3,
         events=force_zero, dense_output=False,

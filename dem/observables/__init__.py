@@ -27,8 +27,8 @@ Nothing here runs the engine, so every measure applies to a live result and to a
   profile;
 * :mod:`~dem.observables.snapshot` — the per-snapshot set of observables of a bonded run.
 
-The names most users need are re-exported here, with :class:`dem.Result` and
-:class:`dem.observe.Series`; the fragment finder on plain arrays is
+The names most users need are re-exported here (the run's :class:`dem.Result` and
+:class:`dem.observe.Series` stay in :mod:`dem.observe`, below this package); the fragment finder on plain arrays is
 :func:`dem.observables.fragments.fragments` and the break sites
 :func:`dem.observables.fragmentation_sites.fragmentation_sites` (the package attributes
 ``fragments`` and ``fragmentation_sites`` are those modules); the paper-specific measures
@@ -73,7 +73,6 @@ from dem.observables.momentum import fragment_boost
 from dem.observables.runout import Runout, runouts
 from dem.observables.snapshot import snapshot_observables
 from dem.observables.sub_blocks import GroupChange, transition_changes, velocity_change
-from dem.observe import Result, Series
 
 __all__ = [
     "ArrivalFit",
@@ -82,9 +81,7 @@ __all__ = [
     "FrontFit",
     "GranularTemperature",
     "GroupChange",
-    "Result",
     "Runout",
-    "Series",
     "SizeDistribution",
     "SizeFit",
     "SolidFractionField",

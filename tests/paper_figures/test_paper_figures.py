@@ -139,7 +139,7 @@ def test_accuracy_cost_without_json_measures_the_dem_series(tmp_path: Path, monk
 def test_missing_scene_raises_figure_unavailable(name: str, scene: str, tmp_path: Path,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(core, "scene_available", lambda s: s not in core.BONDED_SCENES)
-    with pytest.raises(FigureUnavailable, match=rf"needs scene '{scene}' \(issue 4\)"):
+    with pytest.raises(FigureUnavailable, match=rf"needs scene '{scene}' \(the bonded DEM\)"):
         paper_figures.make(name, tmp_path, cache=tmp_path / "cache")
     assert not list(tmp_path.glob(f"{name}.*"))
 
@@ -153,6 +153,8 @@ def test_cli_list(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["--list"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in out] == paper_figures.names()
+    assert all(len(line.split()) > 2 for line in out)  # a description on every line
+    assert not any("(needs" in line for line in out)  # the DEM scenes ship with the package
 
 
 def test_cli_unknown_name(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
@@ -170,7 +172,7 @@ def test_cli_makes_named_and_reports_skipped(capsys: pytest.CaptureFixture[str],
     out = capsys.readouterr().out
     assert rc == 0
     assert "[1/2] runout_increase" in out and "made: runout_increase.png" in out
-    assert "skipped: needs scene 's2_zhao2017' (issue 4)" in out
+    assert "skipped: needs scene 's2_zhao2017' (the bonded DEM)" in out
     assert "1 made, 1 skipped, 0 failed" in out
     assert (tmp_path / "runout_increase.png").is_file()
 

@@ -180,6 +180,16 @@ def test_table_structures_are_refused_in_one_line_or_load(warm_kernel, changes, 
     ({"run.n_steps": 10}, "exactly one of run.duration"),
     ({"terrain.points": [[-1.0, 0.0], [math.inf, 0.0]]}, "terrain.points"),
     ({"run.seed": math.inf}, "run.seed"),
+    # found by the fuzzing above (each once a traceback or a RuntimeWarning)
+    ({"particles.ball.vx": 1e20}, "initial speed"),
+    ({"terrain.points": {}}, "terrain.points"),
+    ({"terrain.points": [0.0, []]}, "terrain.points"),
+    ({"overrides": -1.0}, "overrides"),
+    ({"particles.ball.radius": 1e300}, "mass"),
+    ({"particles.ball.density": 1e300}, "mass"),
+    ({"effects.terrain.restitution": 1e-30}, "too small for a linear dashpot"),
+    ({"effects.contact.stiffness": 3e307}, "time step cannot be computed"),
+    ({"scene": {"\n": 0.0}}, "\\n"),
 ])
 def test_named_bad_inputs_are_refused(changes, fragment):
     with pytest.raises(SceneError) as info:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 import math
@@ -36,11 +37,13 @@ def test_points_cover_values_seeds_sizes_seed_major() -> None:
     assert boost.spec.overrides["run__stop"] == study.BOOST_STOP
 
 
-def test_cache_key_is_the_sweeps_content_hash_key() -> None:
+def test_cache_key_is_the_sweeps_content_hash_key(tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     """Key = sweep.cache_key(scene content hash, DEM code version): the seed and the disk
     size change it, an explicit default seed does not, and the entry is the validation
-    job's (its runner gives the same key)."""
-    runner = study.study_runner("/tmp/unused")
+    job's (its runner gives the same key); the hashes are remembered under the cache, so
+    a rerun builds no packing to find its runs."""
+    runner = study.study_runner(tmp_path)
     a, b = study_points("s2", ["70"], 2, [1.0], "ci")
     (half,) = study_points("s2", ["70"], 1, [0.5], "ci")
     keys = [study._key(runner, p.spec) for p in (a, b, half)]
@@ -50,6 +53,15 @@ def test_cache_key_is_the_sweeps_content_hash_key() -> None:
     assert keys[1] == expect
     same = study._key(runner, study.RunSpec("s2_zhao2017", {"slope_deg": 70.0, "seed": 1}))
     assert same == keys[0]
+
+    def no_packing(*args: object, **kw: object) -> None:
+        raise AssertionError("a remembered hash was computed again")
+
+    monkeypatch.setattr(dem, "load_scene", no_packing)
+    # a new runner of the same code version reads the index from disk
+    again = dataclasses.replace(runner, scene_hash=study._IndexedHash(str(tmp_path.resolve()),
+                                                                      runner.code_version))
+    assert [study._key(again, p.spec) for p in (a, b, half)] == keys
 
 
 # -------------------------------------------------------------------------------------- tables
@@ -162,6 +174,8 @@ def _cli(argv: list[str]) -> tuple[int, str]:
     (["s2", "--values", "70", "--scheduler", "tcp://127.0.0.1:1"],
      "--scheduler tcp://127.0.0.1:1 is not reachable within"),
     (["s2", "--values", "70", "--scheduler", "nonsense"], "expected tcp://HOST:PORT"),
+    (["s2", "--boost-only", "--observables", "damage"],
+     "--observables damage: valid for s2 --boost-only are boost t_end steps"),
 ])
 def test_cli_errors_are_one_line(tmp_path: Path, argv: list[str], says: str) -> None:
     status, err = _cli([*argv, "--out", str(tmp_path)])

@@ -10,7 +10,7 @@ import pytest
 
 from validation.accuracy_cost import CostPoint, CostStudy
 from validation.cli import main
-from validation.core import Case, Outcome, RunSpec, compare
+from validation.core import PASSING, SOURCES, VERDICTS, Case, Outcome, RunSpec, compare
 from validation.registry import all_cases
 from validation.report import JSON_KEYS
 from validation.testing import count_calls, fake_runner
@@ -20,7 +20,8 @@ ANALYTIC = ["multipaper_closedforms_analytic", "deblasio2015_powerlaw_montecarlo
 
 def _ok_case(name="ok"):
     return Case(name, "One is one.", "analytic vs analytic",
-                lambda r, t: [compare(name, "one", 1.0, 1.0, "-", atol=0.0, why="exact")])
+                lambda r, t: [compare(name, "one", 1.0, 1.0, "-", atol=0.0, why="exact")],
+                source="closed_form", citation="1 = 1")
 
 
 def _wrong_case(name="wrong", expected=True):
@@ -51,8 +52,12 @@ def _run(tmp_path, argv, **kw):
 
 def test_list_prints_every_case_name(capsys):
     assert main(["--list"]) == 0
-    printed = capsys.readouterr().out.split()
+    lines = capsys.readouterr().out.splitlines()
+    printed = [line.split()[0] for line in lines]
     assert printed == [c.name for c in all_cases()]
+    # each name comes with its one-line description (the case module's first docstring line)
+    assert all(len(line.split()) > 1 for line in lines)
+    assert "symbolic vs numeric: the sympy derivations of boost.symbolic" in "\n".join(lines).lower()
     for name in ["multipaper_closedforms_analytic", "zhao2017_table2_analytic", "deblasio2015_burst_dem", "zhao2017_s2_dem"]:
         assert name in printed
 
@@ -98,7 +103,8 @@ def test_cases_json_schema_and_report(tmp_path):
     for r in rows:
         assert set(JSON_KEYS) <= set(r)
         assert isinstance(r["name"], str) and isinstance(r["reason"], str)
-        assert r["verdict"] in {"agrees", "trend agrees", "disagrees", "error", "not run"}
+        assert r["verdict"] in set(VERDICTS)
+        assert r["source"] in SOURCES and isinstance(r["citation"], str)
         assert r["seconds"] is None or isinstance(r["seconds"], float)
         for k in ("value", "reference"):
             assert r[k] is None or isinstance(r[k], (int, float, str))
@@ -131,7 +137,8 @@ def test_failed_dem_run_is_an_error_row(tmp_path):
 def test_dem_cases_without_engine_are_errors_not_crashes(tmp_path, monkeypatch):
     import dem
 
-    monkeypatch.delattr(dem, "run", raising=False)  # as before the engine landed
+    # as before the engine landed (dem.run is imported lazily: shadow it, not delete it)
+    monkeypatch.setattr(dem, "run", None, raising=False)
     status = _run(tmp_path, ["--case", "deblasio2015_*_dem", "--case", "zhao2017_s2_dem"])
     rows = json.loads((tmp_path / "out" / "cases.json").read_text())
     dem_rows = [r for r in rows if r["name"].startswith("deblasio2015_")]
@@ -148,7 +155,9 @@ def test_analytic_cases_end_to_end(tmp_path):
         by.setdefault(r["name"], []).append(r)
     assert set(by) == set(ANALYTIC)
     bad = [r for r in rows if r["verdict"] == "error"
-           or (r["expected_to_agree"] and r["verdict"] not in ("agrees", "trend agrees"))]
+           or (r["expected_to_agree"] and r["verdict"] not in PASSING)]
+    assert all(r["source"] in SOURCES and r["citation"] for r in rows)
+    assert not [r for r in rows if r["source"] == "internal" and r["verdict"] == "agrees"]
     assert not bad, bad
     assert status == 0
     # the known finding: Table 2's analytic row is not reproduced, and says so with numbers
@@ -161,3 +170,55 @@ def test_analytic_cases_end_to_end(tmp_path):
 def test_module_entry_point_lists_cases():
     out = subprocess.run([sys.executable, "-m", "validation", "--list"], capture_output=True, text=True, check=True)
     assert "multipaper_closedforms_analytic" in out.stdout.split()
+
+
+def _mixed_cases():
+    pub = Case("pub", "Paper values.", "analytic vs paper",
+               lambda r, t: [compare("pub", "a", 1.0, 1.0, "-", atol=0.0, why="exact"),
+                             compare("pub", "b " + "long words " * 20, 2.0, 1.0, "-", rtol=0.01,
+                                     why="1 % " + "and a very long reason " * 10,
+                                     expected_to_agree=False)],
+               source="published", citation="Paper 2020 Table 1")
+    internal = Case("self", "Self-consistent.", "analytic vs analytic",
+                    lambda r, t: [compare("self", "c", 1.0, 1.0, "-", atol=0.0, why="exact")],
+                    source="internal", citation="our own identity")
+    return [pub, internal, _ok_case()]
+
+
+def test_report_first_lines_give_counts_per_source(tmp_path):
+    assert _run(tmp_path, [], cases=_mixed_cases()) == 0
+    head = (tmp_path / "out" / "report.md").read_text().splitlines()[:14]
+    text = "\n".join(head)
+    assert "Against published values: 1 agree, 1 disagree" in text
+    for label in ("| published values |", "| peer code |", "| closed form |", "| internal |"):
+        assert any(line.startswith(label) for line in head), label
+    internal = next(line for line in head if line.startswith("| internal |"))
+    assert internal.split("|")[2].strip() == "1"
+    report = (tmp_path / "out" / "report.md").read_text()
+    dis = report.split("## Disagreements with papers (1)")[1].split("##")[0]
+    assert "`pub`" in dis and "Paper 2020 Table 1" in dis and "and a very long reason " * 10 in dis
+    rows = json.loads((tmp_path / "out" / "cases.json").read_text())
+    assert [(r["name"], r["source"], r["verdict"]) for r in rows] == [
+        ("pub", "published", "agrees"), ("pub", "published", "disagrees"),
+        ("self", "internal", "consistent"), ("ok", "closed_form", "agrees")]
+
+
+def test_stdout_table_fits_120_columns(tmp_path, capsys):
+    main(["--out", str(tmp_path / "out"), "--no-dask"], cases=_mixed_cases(), studies=[_cheap_study()])
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    assert lines and max(len(line) for line in lines) <= 120
+    assert any("…" in line for line in lines)  # the long quantity and reason are cut on stdout
+    assert "~ known difference (not expected to agree)" in out
+    assert "e+0" not in out  # times as "0.1 s", "850 s", "14 min"
+
+
+def test_progress_names_runs_and_stages(tmp_path, capsys):
+    runner = fake_runner(tmp_path / "calls")
+    main(["--out", str(tmp_path / "out"), "--no-dask"], cases=[_dem_case()], runner=runner,
+         studies=[_cheap_study()])
+    err = capsys.readouterr().err
+    assert "DEM runs: 3 to run (0 from the cache)" in err
+    assert err.count(" left: fake(x=") == 3
+    for stage in ("... evaluating fake_dem", "... accuracy-cost study", "... writing the report"):
+        assert stage in err

@@ -80,14 +80,14 @@ def test_empty_or_wrong_return_is_an_error():
 
 
 def test_missing_requirement_lists_declared_rows():
-    req = Requirement("the bonded DEM", lambda: "not yet", "issue 4")
+    req = Requirement("the bonded DEM", lambda: "not yet", "the bonded DEM")
     c = _case(lambda r, t: pytest.fail("must not be evaluated"), expected=False, requires=(req,),
               declared=(Declared("damage ratio", 0.396, "-"), Declared("boost", 0.019, "-")))
     rows = run_case(c, {}, "fast")
     assert [o.verdict for o in rows] == ["not run", "not run"]
     assert [o.reference for o in rows] == [0.396, 0.019]
-    assert "needs the bonded DEM (issue 4): not yet" in rows[0].reason
-    err = Requirement("dem engine", lambda: "dem lacks run", "issue 3", missing_verdict="error")
+    assert "needs the bonded DEM (the bonded DEM): not yet" in rows[0].reason
+    err = Requirement("dem engine", lambda: "dem lacks run", "the DEM engine", missing_verdict="error")
     rows = run_case(_case(lambda r, t: [], requires=(err,)), {}, "fast")
     assert rows[0].verdict == "error" and "dem lacks run" in rows[0].reason and failing(rows)
 
@@ -119,3 +119,33 @@ def test_json_safe_is_strict_json():
     back = json.loads(text)
     assert back["value"] == "inf" and back["reference"] == "nan" and back["seconds"] is None
     assert json_safe(-math.inf) == "-inf"
+
+
+def test_internal_rows_never_agree():
+    assert Outcome("t", "x", 1, 1, "-", "agrees", "r", source="internal").verdict == "consistent"
+    assert compare("t", "x", 1.0, 1.0, "-", atol=0.0, why="exact", source="internal").verdict == "consistent"
+    assert compare("t", "x", 1.0, 1.0, "-", atol=0.0, why="exact", source="published").verdict == "agrees"
+    assert compare("t", "x", 2.0, 1.0, "-", rtol=0.1, why="10 %", source="internal").verdict == "disagrees"
+    # a row that leaves its source to the case gets it (and the rule) from run_case
+    rows = run_case(_case(lambda r, t: [compare("t", "x", 1.0, 1.0, "-", atol=0.0, why="exact")],
+                          source="internal", citation="our identity"), {}, "fast")
+    assert [(o.source, o.citation, o.verdict) for o in rows] == [("internal", "our identity", "consistent")]
+    rows = run_case(_case(lambda r, t: [compare("t", "x", 1.0, 1.0, "-", atol=0.0, why="exact")],
+                          source="closed_form"), {}, "fast")
+    assert rows[0].verdict == "agrees" and rows[0].passed
+
+
+def test_source_must_be_known():
+    with pytest.raises(ValueError, match="source"):
+        Outcome("t", "x", 1, 1, "-", "agrees", "r", source="vibes")
+    with pytest.raises(ValueError, match="source"):
+        _case(lambda r, t: [], source="a blog")
+    assert Case("t", "c", "analytic vs paper", lambda r, t: []).source == "internal"  # never claims agreement
+
+
+def test_unavailable_rows_carry_the_case_source():
+    req = Requirement("x", lambda: "no x", "elsewhere")
+    c = _case(lambda r, t: [], requires=(req,), source="published", citation="Paper 2017 Table 2")
+    row = run_case(c, {}, "fast")[0]
+    assert (row.verdict, row.source, row.citation) == ("not run", "published", "Paper 2017 Table 2")
+    assert row.to_json()["source"] == "published"

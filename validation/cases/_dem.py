@@ -18,9 +18,9 @@ import numpy as np
 from validation.core import Requirement
 from validation.sweep import dem_available
 
-#: The engine of issue 3 (``dem.load_scene``, ``dem.run``, ``dem.load_result``).  Its absence is
+#: The DEM engine (``dem.load_scene``, ``dem.run``, ``dem.load_result``).  Its absence is
 #: an error (verdict "error: dem engine not available"), not a pending feature.
-DEM_ENGINE = Requirement("dem engine", dem_available, "issue 3", missing_verdict="error")
+DEM_ENGINE = Requirement("dem engine", dem_available, "the DEM engine", missing_verdict="error")
 
 
 def _bonded_available() -> str | None:
@@ -34,12 +34,12 @@ def _bonded_available() -> str | None:
     return None
 
 
-#: The bonded-particle model and fragment analysis of issue 4 (``dem.effects.bonds``,
+#: The bonded-particle model and fragment analysis (``dem.effects.bonds``,
 #: ``dem.observables.fragments``).  Cases that need it report "not run" until it exists.
-BONDED_DEM = Requirement("the bonded-particle DEM", _bonded_available, "issue 4", missing_verdict="not run")
+BONDED_DEM = Requirement("the bonded-particle DEM", _bonded_available, "the bonded DEM", missing_verdict="not run")
 
 
-def scene_requirement(name: str, provided_by: str = "issue 3") -> Requirement:
+def scene_requirement(name: str, provided_by: str = "the DEM engine") -> Requirement:
     """Requirement that ``dem`` ships the named scene (``dem.scene_names()``); missing → error.
 
     Examples

@@ -137,6 +137,8 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
         rows.append(Outcome(
             NAME, f"{label}: measured boost at n={ns[-1]} (slope {SLOPE_DEG:g} deg, v = {V:g} m/s)",
             vals[-1], ref, "-", "agrees" if ok else "disagrees", why, table=table,
+            caption=f"{label}: the DEM burst's measured value against the model by number of disks "
+            f"(slope {SLOPE_DEG:g} deg, v = {V:g} m/s); rel error = |measured - model| / model.",
             expected_to_agree=EXPECTED[label]))
     # DEM vs DEM: dt refinement at fixed n
     dspecs = [spec(DT_SETUP, DT_N, s) for s in DT_SAFETY]
@@ -150,7 +152,10 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
         f"errors {', '.join(fmt(e, 2) for e in derr)}: must fall as dt is halved (fitted order "
         f"{fmt(dorder, 2)}, at least ~1 expected: the dashpot's discrete work is first order)",
         table=[{"safety": s, "rel error": fmt(e, 3)} for s, e in zip(DT_SAFETY, derr, strict=True)],
-        expected_to_agree=True))
+        caption=f"{DT_SETUP}, n = {DT_N}: relative error of the DEM x-momentum gain against the "
+        "sector formula at four time steps (safety = dt / contact time).",
+        expected_to_agree=True, source="internal",
+        citation="the same DEM scene at four time steps (convergence order)"))
     return rows
 
 
@@ -165,5 +170,8 @@ CASES = [
         runs=runs,
         requires=(DEM_ENGINE,),
         expected_to_agree=True,
+        source="closed_form",
+        citation="De Blasio & Crosta 2015 SI Eq. 7, sector formula (boost.momentum_gain); "
+        "lab-frame model (boost.lab_frame_boost_ratio, exact)",
     )
 ]

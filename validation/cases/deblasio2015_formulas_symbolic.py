@@ -141,5 +141,8 @@ CASES = [
         compares="symbolic vs numeric",
         evaluate=evaluate,
         expected_to_agree=True,
+        source="internal",
+        citation="sympy derivations of boost.symbolic vs the numeric functions of boost (our code "
+        "on both sides)",
     )
 ]

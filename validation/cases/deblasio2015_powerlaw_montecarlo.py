@@ -95,5 +95,8 @@ CASES = [
         compares="analytic vs Monte Carlo",
         evaluate=evaluate,
         expected_to_agree=True,
+        source="internal",
+        citation="Monte Carlo of boost.sample_fragment_masses vs boost.powerlaw_moment "
+        "(De Blasio & Crosta 2015 SI Eqs. 11-13, our implementation on both sides)",
     )
 ]

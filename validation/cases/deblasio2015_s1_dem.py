@@ -1,6 +1,6 @@
 """DEM S1 (De Blasio & Crosta 2015): a granular mass at a kink — boost vs β and the stress peak.
 
-Scene ``s1_kink`` (dem, issue 3; overrides ``slope_deg``, ``n_particles``).  The paper gives
+Scene ``s1_kink`` (dem; overrides ``slope_deg``, ``n_particles``).  The paper gives
 trends, not numbers: the horizontal momentum boost grows with the slope angle, and the
 stress proxy σ_i peaks at the kink.  Rows:
 
@@ -69,6 +69,8 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
             + ", ".join(f"{fmt(b, 3)} at {s:g} deg" for b, s in zip(boosts, SLOPES[tier], strict=True)),
             table=[{"slope (deg)": s, "boost": fmt(b), "stress peak x (m)": fmt(p)}
                    for s, b, p in zip(SLOPES[tier], boosts, peaks, strict=True)],
+            caption="S1 granular DEM per slope angle: momentum boost p_x(end)/p_x(0) - 1 and the "
+            "position of the stress-proxy peak (m, kink at x = 0).",
         )
     ]
     tol = PEAK_TOL_DIAMETERS * DISK_DIAMETER
@@ -107,5 +109,8 @@ CASES = [
         runs=runs,
         requires=(DEM_ENGINE,),
         expected_to_agree=True,
+        source="published",
+        citation="De Blasio & Crosta 2015, main text: the boost grows with the slope angle; the "
+        "stress maximum is at the kink (trends, no numbers)",
     )
 ]

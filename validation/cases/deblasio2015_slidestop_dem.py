@@ -72,5 +72,7 @@ CASES = [
         runs=runs,
         requires=(DEM_ENGINE, BONDED_DEM, scene_requirement(SCENE)),
         expected_to_agree=True,
+        source="closed_form",
+        citation="sliding runout U^2/(2 mu g) (boost.sliding_runout)",
     )
 ]

@@ -123,5 +123,8 @@ CASES = [
         compares="analytic vs analytic",
         evaluate=evaluate,
         expected_to_agree=True,
+        source="internal",
+        citation="our two-clast and runout formulas vs independent routes to the same result "
+        "(identities, brentq, solve_ivp)",
     )
 ]

@@ -73,7 +73,9 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
                 k_dem, float(model.K), "-", "agrees" if abs(ratio - 1.0) <= 0.2 else "disagrees",
                 f"DEM/model {fmt(ratio, 3)} (20 % would be agreement); the model gives clast 2 the whole "
                 "destroyed vertical kinetic energy less f, the DEM dissipates most of it in the collision",
-                table=table, expected_to_agree=False),
+                table=table, expected_to_agree=False,
+                caption=f"Two clasts {DELAY * 1e3:g} ms after the first floor contact: DEM values "
+                "and the two-clast model given the DEM's U, M, M2 and f."),
         Outcome(NAME, "clast 1 keeps the pre-impact horizontal speed U", v1, u, "m/s",
                 "agrees" if abs(v1 / u - 1.0) <= 0.2 else "disagrees",
                 "the model's clast 1 keeps U exactly; 20 % would be agreement (the DEM's rear clast "
@@ -91,5 +93,7 @@ CASES = [
         runs=runs,
         requires=(BONDED_DEM, scene_requirement(SCENE)),
         expected_to_agree=False,
+        source="closed_form",
+        citation="two-clast model, De Blasio & Crosta 2015 SI Text S3 (boost.two_clast)",
     )
 ]

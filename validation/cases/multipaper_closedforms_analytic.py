@@ -55,7 +55,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
             NAME, "P-wave speed of the bonded packing v_p", vp, vp_ref.value, vp_ref.unit,
             atol=rounding_tolerance(vp_ref.text),
             why=f"{ROUNDING}; inputs E_b={E.text} Pa, nu={nu.text}, n={n.text}, "
-            f"rho_s={rho.text} kg/m^3; ref {vp_ref.cite()}",
+            f"rho_s={rho.text} kg/m^3; ref {vp_ref.cite()}", citation="Zhao 2018 Eqs. 2-3 (printed value)",
         )
     )
 
@@ -70,7 +70,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
             NAME, "rock-mass UCS sqrt(S) UCS_r vs the bond strength it sets", ucs, bond.value,
             bond.unit, atol=rounding_tolerance(bond.text),
             why=f"{ROUNDING}; UCS_r={ucs_r.text} Pa, S={S.text}; ref {bond.cite()} "
-            "(bond tensile strength = rock-mass UCS)",
+            "(bond tensile strength = rock-mass UCS)", citation="Tangjia 2020 (bond strength)",
         )
     )
     # The range of UCS_r that would print as the text's 3.45 MPa (linear in UCS_r):
@@ -80,7 +80,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
     rows.append(
         compare(
             NAME, "rock-mass UCS vs the value printed in the text", ucs, text.value, text.unit,
-            atol=half, why=f"{ROUNDING}; ref {text.cite()}",
+            atol=half, why=f"{ROUNDING}; ref {text.cite()}", citation="Tangjia 2020 (text)",
             explain=(
                 f"sqrt({S.text}) x {ucs_r.text} Pa = {fmt(ucs, 5)} Pa rounds to 3.44 MPa, which the "
                 "same paper uses as bond strength; printing 3.45 MPa would need UCS_r in "
@@ -101,6 +101,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
             NAME, "impact speed sqrt(2 g H) on the frictionless slope", v, v_ref.value, v_ref.unit,
             atol=rounding_tolerance(v_ref.text),
             why=f"{ROUNDING}; g={g.text} m/s^2, H={H.text} m; ref {v_ref.cite()}",
+            citation="Zhao 2017 (impact speed, text)",
         )
     )
     # The 40.5 m/s quoted at 70 degrees, and the paper's own velocity components (Fig. 5a).
@@ -113,6 +114,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
         compare(
             NAME, "sqrt(2 g H) vs the impact speed quoted at 70 deg", v, v70.value, v70.unit,
             atol=rounding_tolerance(v70.text), why=f"{ROUNDING}; ref {v70.cite()}",
+            citation="Zhao 2017 (40.5 m/s at 70 deg, text)",
             explain=(
                 f"40.5 m/s is the DEM block's measured speed, not the closed form: the paper's Fig. 5a "
                 f"components ({vv.text}, {vh.text}) x sqrt(2gH) give |v| = {fmt(frac, 3)} sqrt(2gH) "
@@ -132,6 +134,7 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
             v70.value, v70.unit, atol=comp_tol + rounding_tolerance(v70.text),
             why="paper-internal consistency; tolerance = rounding of the two printed components "
             "(±0.005 sqrt(2gH) each, in quadrature) plus that of 40.5",
+            citation="Zhao 2017 Fig. 5a and text",
         )
     )
     return rows
@@ -144,6 +147,8 @@ CASES = [
         compares="analytic vs paper",
         evaluate=evaluate,
         expected_to_agree=True,
+        source="published",
+        citation="values printed in Zhao 2017, Zhao 2018 and Tangjia 2020",
         note="Two rows (UCS 3.45 MPa in the text, 40.5 m/s at 70 deg) are not expected to agree: "
         "each reason says why.",
     )

@@ -106,6 +106,9 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
                 "damage": fmt(m[b]["damage"]), "E_frag/E0": fmt(m[b]["frag"]),
                 "E_diss/E0": fmt(m[b]["diss"]), "fragments (>= 10 disks)": int(m[b]["fragments"])}
                for b in SLOPES],
+        caption="S2 bonded DEM (2D) per slope angle: boost, final damage ratio, fragmentation and "
+        "dissipated energy as fractions of E0, fragments of >= 10 disks; 3D boost from Zhao 2017 "
+        "Table 2 (DEM row).",
         expected_to_agree=True))
     for b in mid:
         rows.append(_order(NAME, f"boost at {b:g} deg vs Table 2 DEM row", m[b]["boost"],
@@ -115,7 +118,8 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     rows.append(Outcome(NAME, "boost at 90 deg", m[90.0]["boost"], math.inf, "-",
                         "agrees" if inf90 else "disagrees",
                         "no horizontal momentum before impact on a vertical slope: p_h0 = 0",
-                        expected_to_agree=True))
+                        expected_to_agree=True, source="closed_form",
+                        citation="p_x(0) = 0 on a vertical slope: the ratio is infinite"))
     crit = ref(REPORTED, "critical_slope_for_boost_min_deg").value
     above = [b for b in SLOPES if m[b]["boost"] > 0.05]
     first = min(above) if above else math.nan
@@ -145,5 +149,7 @@ CASES = [
         requires=(BONDED_DEM,),
         declared=_declared(),
         expected_to_agree=True,
+        source="published",
+        citation="Zhao 2017 Table 2 (DEM row), Sec. 3.2 / Fig. 6 and text",
     )
 ]

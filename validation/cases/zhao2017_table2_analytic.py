@@ -208,6 +208,8 @@ def evaluate(results: Mapping[Any, Any], tier: str) -> list[Outcome]:
         plt.close(fig)
 
     rows[0].table = detail
+    rows[0].caption = ("Zhao 2017 Table 2 analytical row against the sector formula (SI Eq. 7) and "
+                       f"the lab-frame model, each also scaled by one global factor c ({assumptions}).")
     rows[0].plot = plot
     return rows
 
@@ -220,6 +222,8 @@ CASES = [
         compares="analytic vs paper",
         evaluate=evaluate,
         expected_to_agree=False,
+        source="published",
+        citation="Zhao 2017 Table 2 (analytical row)",
         note="Known finding (docs/model.md#zhao2017-table2-question): the rows disagree by design of the comparison; the "
         "case fails the job only if the 90-degree limit is wrong.",
     )

@@ -203,7 +203,7 @@ def test_energy_balance_with_w_ext_closes_on_the_ci_scene() -> None:
     ep = energy_partition(r)
     assert abs(ep["W_ext"]) > 0.0
     assert abs(ep["residual_converted"]) <= 0.01        # strict: of dE_p + W_ext
-    assert abs(ep["residual_e0"]) <= 0.01               # the issue's E_0 + W_ext
+    assert abs(ep["residual_e0"]) <= 0.01               # relative to E_0 + W_ext
     assert abs(r.energy_balance()["residual"][-1]) <= 0.01
 
 
@@ -227,3 +227,20 @@ def test_inlined_profile_is_the_shipped_file_and_a_file_replaces_it(ci: dem.Scen
     path = str(resources.files("dem.scenes") / "tangjia_profile.csv")
     again = dem.load_scene("s5_tangjia_ci", terrain__file=path)
     assert np.allclose(again.segment_table(), ci.segment_table(), atol=1e-4)
+
+
+def test_validation_runs_cover_the_settle_and_the_shaking(ci: dem.Scene) -> None:
+    """The case's fast run reaches 10 s into the shaking; its W_ext run sets the mass down on
+    the bench without gravity and shakes from t = 0."""
+    from validation.cases import tangjia2020_s5_dem as case
+
+    start = ci.effects["base_shaking"].values["start"]
+    assert case.FAST.overrides["duration"] == pytest.approx(start + 10.0)
+    assert all("duration" not in s.overrides for s in case.FULL)        # the scene's 120 s
+    sc = dem.load_scene(case.CI_SCENE, **dict(case.WEXT.overrides))
+    p = sc.particles
+    z_bench = _shipped_profile()[1, 1]
+    assert (p.y - p.radius).min() == pytest.approx(z_bench, abs=1e-9)
+    assert (p.x - p.radius).min() == pytest.approx((ci.particles.x - ci.particles.radius).min())
+    tab = sc.effects["base_shaking"].table()
+    assert tab[0, 0] == 0.0 and sc.effects["gravity"].values["g"] == 0.0

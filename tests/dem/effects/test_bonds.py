@@ -1,4 +1,4 @@
-"""Verification of the parallel-bond effect (issue 4): strength, beam bending, rigid
+"""Verification of the parallel-bond effect (the bonded DEM): strength, beam bending, rigid
 behaviour, energy balance, restart.  Each test states what it checks and why its
 tolerance."""
 

@@ -369,7 +369,7 @@ def test_shipped_input_is_reference_plus_marked_additions():
                    "ROCKBOOST_GEOM", "limit_damping", "fix  e2d all enforce2d",
                    "fix  integ all nve/sphere disc"):
         assert needle in text
-    ref = Path(__file__).resolve().parents[3] / "shared" / "bench" / "lammps" / "in.kink2d"
+    ref = Path(__file__).resolve().parents[4] / "shared" / "bench" / "lammps" / "in.kink2d"
     if ref.is_file():  # every reference line survives (possibly inside an if/else)
         for line in ref.read_text().splitlines():
             core = line.split("#")[0].strip()
@@ -585,7 +585,7 @@ def test_kink2d_small_run():
 @pytest.mark.lammps
 @needs_lmp
 def test_shipped_input_default_matches_reference_thermo(tmp_path):
-    ref = Path(__file__).resolve().parents[3] / "shared" / "bench" / "lammps" / "in.kink2d"
+    ref = Path(__file__).resolve().parents[4] / "shared" / "bench" / "lammps" / "in.kink2d"
     if not ref.is_file():
         pytest.skip(f"reference input {ref} not present")
     v = {"N": 1000, "nsteps": 500, "nequil": 100}

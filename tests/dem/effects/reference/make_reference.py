@@ -31,7 +31,7 @@ v += ½ dt F/m (ω likewise), drift x += dt v, then the forces at the new positi
 half-step velocities.  The inputs are the scene's float64 values, taken as exact rationals;
 every quantity is computed to 40 significant digits and stored rounded to float64.
 
-Run ``python tests/dem/reference/make_reference.py`` to rewrite the tables.
+Run ``python tests/dem/effects/reference/make_reference.py`` to rewrite the tables.
 """
 
 from __future__ import annotations
@@ -475,7 +475,7 @@ def main() -> None:
             rows.append({**case, "expected": ref})
         doc = {"effect": effect,
                "about": f"forces (N), torques (N m) and energies (J) of the {effect} law, "
-                        "from tests/dem/reference/make_reference.py (SymPy, 40 digits)",
+                        "from tests/dem/effects/reference/make_reference.py (SymPy, 40 digits)",
                "cases": rows}
         path = HERE / f"{effect}.json"
         path.write_text(json.dumps(doc, indent=1) + "\n")

@@ -1,4 +1,4 @@
-"""The DEM's contact-law verification ladder (issue 3, ARCHITECTURE.md).
+"""The DEM's contact-law verification ladder (after the LAMMPS granular unit tests).
 
 Each test runs a shipped verification scene (``dem/scenes/*.toml``) or a small dict
 scene and compares an observable with its closed form.  Tolerances are the ones the

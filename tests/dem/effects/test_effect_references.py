@@ -1,7 +1,7 @@
 """Each effect's law against a table of forces, torques and energies derived independently.
 
-The tables ``tests/dem/reference/<effect>.json`` are written by
-``tests/dem/reference/make_reference.py``, which derives the values with SymPy from the laws
+The tables ``tests/dem/effects/reference/<effect>.json`` are written by
+``tests/dem/effects/reference/make_reference.py``, which derives the values with SymPy from the laws
 as the effect modules document them (it does not call the DEM).  Each case is a tiny scene,
 built here through the public API (:meth:`dem.Scene.from_dict`, :class:`dem.Engine`): the
 forces are those of the engine's initial evaluation or, for ``steps = 1``, after one step
