@@ -176,7 +176,7 @@ FAMILIES: dict[str, Family] = {
                  ("40", "50", "60", "70", "80", "90"), _COMMON),
     "s3": Family("s3", {"study": "s3_zhao2018_study", "ci": "s3_zhao2018"}, "config", False,
                  ("T1", "T2", "T3", "T4", "T5", "T6", "TJ1", "TJ2", "TJ3", "TJ4", "TJ5", "TJ6"),
-                 (*_COMMON, "front_speed", "front_over_vp")),
+                 (*_COMMON, "front_speed", "front_over_eq2")),
     "s4": Family("s4", {"study": "s4_lin2022_study", "ci": "s4_lin2022"}, "config", False,
                  ("T1", "T2", "T3", "T4", "T5", "T6"),
                  ("boost", "damage", "sub_blocks.front.phi_v", "sub_blocks.rear.phi_v",
@@ -333,8 +333,8 @@ def observables(result: Any) -> dict[str, Any]:
     mass-weighted Weibull fit (``weibull_d_c``, ``weibull_nu``, ``weibull_r2``),
     ``E_frag_over_E0``, ``E_diss_over_E0``, the runouts of :meth:`dem.Result.runout`
     (``L_s``, ``L95``, ``L_c``, ``H_over_L``) and the largest energy-balance ``residual``;
-    S3 also ``front_speed`` (m/s) with ``front_speed_ci``, ``front_over_vp`` (over the
-    packing's P-wave speed), ``damage_layers``, ``boost_fragments``; S4 the sub-block
+    S3 also ``front_speed`` (m/s) with ``front_speed_ci``, ``front_over_eq2`` (over Zhao
+    2018 Eq. 2 from the paper's constants, 1132 m/s), ``damage_layers``, ``boost_fragments``; S4 the sub-block
     changes across the arc as ``sub_blocks.<group>.<quantity>``
     (:func:`dem.observables.sub_blocks.transition_changes`).
 
@@ -379,15 +379,16 @@ def observables(result: Any) -> dict[str, Any]:
     })
     out.update({k: float(v) for k, v in result.runout().items()})
     if family == "s3":
-        import dem
-        from dem.observables.force_front import packing_p_wave_speed
+        from dem.observables.force_front_paper import eq2_p_wave_speed
         from validation.cases.zhao2018_s3_dem import observe
 
         o = observe(result)
-        vp = packing_p_wave_speed(dem.load_scene(result.scene))
+        # Zhao 2018 Eq. 2 from the paper's constants (E_b, n from its section 2; nu, rho
+        # from Table 1), not from our packing: the front is compared with the paper's value
+        vp = eq2_p_wave_speed(1.67e9, 0.25, 0.41, 2650.0)
         out.update(front_speed=float(o["front_speed"]),
                    front_speed_ci=[float(x) for x in o["front_speed_ci"]],
-                   front_over_vp=float(o["front_speed"]) / vp, v_p=vp,
+                   front_over_eq2=float(o["front_speed"]) / vp, v_p_eq2=vp,
                    damage_layers=o["damage_layers"], boost_fragments=o["boost_fragments"])
     elif family == "s4":
         from dem.observables.sub_blocks import transition_changes
@@ -965,7 +966,7 @@ def _known_observables(family: str, boost_only: bool) -> list[str]:
            "E_frag_over_E0", "E_diss_over_E0", "residual", "L_s", "L95", "L_c", "H_over_L",
            "t_end", "steps"]
     if family == "s3":
-        out += ["front_speed", "front_over_vp", "v_p", "boost_fragments"]
+        out += ["front_speed", "front_over_eq2", "v_p_eq2", "boost_fragments"]
     if family == "s4":
         out += ["t_before", "t_after"]
     return out

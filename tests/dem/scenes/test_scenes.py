@@ -27,6 +27,37 @@ def test_scene_loads_and_describes_itself(name):
     assert f"steps = {scene.n_steps}" in info
 
 
+def test_scene_list_gives_each_description():
+    from dem.cli import scenes_text
+
+    lines = scenes_text().splitlines()
+    assert [line.split()[0] for line in lines] == NAMES
+    for name in ("free_fall", "s1_kink"):
+        line = lines[NAMES.index(name)]
+        assert line[len(name):].strip() == dem.load_scene(name).description != ""
+
+
+@pytest.mark.parametrize("name", ["s1_kink", "s2_zhao2017"])
+def test_info_gives_units_and_expected_wall_time(name):
+    """Every parameter with its units and meaning; the wall time from the kernel's rate."""
+    from dem import cost
+
+    scene = dem.load_scene(name)
+    info = scene.info()
+    for eff in scene.effects.values():
+        for key, value in eff.values.items():
+            p = eff.params[key]
+            shown = f"{key} = {value:g}" + ("" if p.units == "-" else f" {p.units}")
+            assert any(line.split(shown)[0].strip() == "" and p.doc in line
+                       for line in info.splitlines() if shown in line), (key, shown)
+    bonded = "bonds" in scene.effects
+    rate = cost.BONDED_PARTICLE_STEPS_PER_S if bonded else cost.GRANULAR_PARTICLE_STEPS_PER_S
+    assert cost.wall_seconds(scene) == scene.n_steps * scene.n_particles / rate
+    wall = [line for line in info.splitlines() if line.startswith("  expected wall time:")]
+    assert len(wall) == 1 and "on one core" in wall[0] and f"at {rate:.2g} particle-steps/s" in wall[0]
+    assert ("bonded kernel" in wall[0]) == bonded
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_scene_round_trips_through_its_table(name):
     """to_dict() -> load_scene(dict) gives the same scene (equal content hash, same
