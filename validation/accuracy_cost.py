@@ -579,7 +579,7 @@ def draw_panels(fig: Any, results: Sequence[StudyResult], *, colors: Sequence[st
             xs = [p.seconds for p in mp]
             ax.plot(xs, ys, "o-", color=c, ms=3.5, lw=1.0, label=method)
             under = [(p, x, y) for p, x, y in zip(mp, xs, ys, strict=True) if 0 < p.error < low]
-            for p, x, y in zip(mp, xs, ys, strict=True):
+            for i, (p, x, y) in enumerate(zip(mp, xs, ys, strict=True)):
                 if p.error <= 0:
                     ax.plot([x], [y], "*", color=c, ms=9)
                     text = "exact"
@@ -588,7 +588,10 @@ def draw_panels(fig: Any, results: Sequence[StudyResult], *, colors: Sequence[st
                     continue
                 else:
                     text = p.setting.split("=")[-1]
-                ax.annotate(text, (x, y), fontsize=fontsize - 1.5, xytext=(3, 3),
+                # neighbouring settings (e.g. stiffnesses a factor 2 apart) alternate above
+                # and below their points so that their labels do not overlap
+                ax.annotate(text, (x, y), fontsize=fontsize - 1.5,
+                            xytext=(3, 3) if i % 2 == 0 else (3, -3 - fontsize),
                             textcoords="offset points", color=c)
             if under:  # one label for the points below the axis (their settings: the table)
                 worst = max(p.error for p, _, _ in under)
@@ -607,7 +610,7 @@ def draw_panels(fig: Any, results: Sequence[StudyResult], *, colors: Sequence[st
         ax.set_title(fam, fontsize=fontsize + 1)
         ax.set_xlabel("wall time per evaluation (s)", fontsize=fontsize)
         ax.set_ylabel("relative error (-)", fontsize=fontsize)
-        ax.tick_params(labelsize=fontsize - 1)
+        ax.tick_params(which="both", labelsize=fontsize - 1)  # minor labels too (log axes)
         ax.legend(fontsize=fontsize - 1, loc="best")
     return list(axes)
 

@@ -2,7 +2,8 @@
 
 Before the DEM runs start, :class:`Progress` prints the plan: how many runs are to do (and
 how many come from the cache), the expected wall time — from each scene's cost, particles ×
-steps, at :data:`PARTICLE_STEPS_PER_S` on one idle core, divided over the workers — and the
+steps, at the serial rate of its kernel on one idle core (:func:`dem.cost.particle_steps_per_s`:
+granular or bonded), divided over the workers — and the
 longest runs by name.  Each finished run prints one line with its wall time, its estimate and
 the remaining time (the estimate rescaled by how fast the finished runs actually went, so a
 busy machine's slowdown shows after the first runs).  The post-processing stages (each case's
@@ -16,7 +17,7 @@ Examples
 >>> p = Progress(workers=1, stream=buf)
 >>> p.plan([(RunSpec("a"), 20.0), (RunSpec("b"), 40.0)], cached=1)
 >>> print(buf.getvalue().splitlines()[0])
-DEM runs: 2 to run (1 from the cache), expected ~60 s on 1 worker (1.2e+07 particle-steps/s per idle core; a cold Numba cache adds ~30-60 s per kernel)
+DEM runs: 2 to run (1 from the cache), expected ~60 s on 1 worker (serial rates per idle core: granular 2e+07, bonded 1.2e+07 particle-steps/s; a cold Numba cache adds ~30-60 s per kernel)
 """
 
 from __future__ import annotations
@@ -26,14 +27,11 @@ import time
 from collections.abc import Iterable
 from typing import Any, TextIO
 
+from dem.cost import BONDED_PARTICLE_STEPS_PER_S, GRANULAR_PARTICLE_STEPS_PER_S
 from validation.core import RunSpec, wall_text
 
-__all__ = ["PARTICLE_STEPS_PER_S", "Progress", "estimate_seconds"]
+__all__ = ["Progress", "estimate_seconds"]
 
-#: Particle-steps per second of the serial kernel on one idle core: the bonded S2 study
-#: scene (21,345 disks) of docs/performance.md (1.22e7).  Small CI scenes and a busy machine
-#: run slower; the remaining-time estimate is rescaled by the runs that finished.
-PARTICLE_STEPS_PER_S = 1.2e7
 #: Fixed cost of a run (s): building the scene and its kernel from Numba's cache.  A cold
 #: compile adds ~30 s to the first run of each kernel on a worker.
 OVERHEAD_S = 0.5
@@ -44,9 +42,13 @@ PACE_MIN_EST_S = 10.0
 PACE_RANGE = (0.3, 5.0)
 
 
-def estimate_seconds(spec: RunSpec, rate: float = PARTICLE_STEPS_PER_S) -> float | None:
+def estimate_seconds(spec: RunSpec, rate: float | None = None) -> float | None:
     """Expected wall time of one DEM run (s): ``n_steps × n_particles / rate`` plus a fixed
     :data:`OVERHEAD_S`; ``None`` when the scene cannot be loaded (e.g. a test's fake scene).
+    ``rate`` (particle-steps/s) defaults to the scene's kernel's serial rate
+    (:func:`dem.cost.particle_steps_per_s`: granular or bonded, one idle core).  Small CI
+    scenes and a busy machine run slower; :class:`Progress` rescales the remaining time by
+    the runs that finished.
 
     Examples
     --------
@@ -57,9 +59,10 @@ def estimate_seconds(spec: RunSpec, rate: float = PARTICLE_STEPS_PER_S) -> float
     """
     try:
         import dem
+        from dem.cost import particle_steps, particle_steps_per_s
 
         sc = dem.load_scene(spec.scene, **dict(spec.overrides))
-        return float(sc.n_steps) * float(sc.n_particles) / rate + OVERHEAD_S
+        return particle_steps(sc) / (rate if rate is not None else particle_steps_per_s(sc)) + OVERHEAD_S
     except Exception:
         return None
 
@@ -105,7 +108,8 @@ class Progress:
         w = "worker" if self.workers == 1 else "workers"
         self._print(f"DEM runs: {len(self.expected)} to run ({cached} from the cache), expected "
                     f"~{wall_text(total)} on {self.workers} {w} "
-                    f"({PARTICLE_STEPS_PER_S:.2g} particle-steps/s per idle core; a cold Numba "
+                    f"(serial rates per idle core: granular {GRANULAR_PARTICLE_STEPS_PER_S:.2g}, "
+                    f"bonded {BONDED_PARTICLE_STEPS_PER_S:.2g} particle-steps/s; a cold Numba "
                     "cache adds ~30-60 s per kernel)")
         longest = sorted(((e, s) for s, e in self.expected.items() if e is not None),
                          key=lambda x: -x[0])[:3]

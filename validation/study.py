@@ -27,12 +27,19 @@ sizes on the sweep runner of the validation job (:func:`validation.sweep.sweep`)
 * ``--boost-only``: the runs end when the momentum boost has settled
   (:data:`BOOST_STOP`, a ``[run] stop`` rule of :mod:`dem.stop_rules`), ~2 ms after the
   first floor contact instead of the scene's 30 ms, and only the boost is tabulated.
+* ``--front`` (S3): the short run of Zhao et al. 2018's front measure
+  (:data:`validation.cases.zhao2018_s3_dem.FRONT_RUN`: 0.6 ms, snapshots every 2 μs) and
+  only that measure (:func:`dem.observables.force_front_paper.paper_front`): the near-field
+  speed (``wave_speed``), the speed per subdomain between joints and the crossing time and
+  delay at each joint.
 
 Disk sizes are factors on the tier scene's radii (``r_min`` and ``r_max`` of its block):
 ``--sizes 1 0.8 0.64`` runs the scene as shipped and with disks 0.8 and 0.64 times as large
 (1.6 and 2.4 times as many disks; a run costs ~ size⁻³ particle-steps: N ∝ size⁻², dt ∝ size).
 
-Output (``--out DIR``): ``DIR/<family>_study.md`` and ``.csv`` (the statistics),
+Output (``--out DIR``): ``DIR/<family>_study.md`` and ``.csv`` (the statistics; one
+section per observable), ``DIR/<family>_summary.md`` and ``.csv`` (one row per value and
+size, one column per observable, "mean ± sd (n)"; :data:`LABELS` names the columns),
 ``DIR/<family>_runs.csv`` (one row per run: value, seed, size, status, cache folder,
 observables); the runs themselves are in the cache (``DIR/.rockboost_cache`` unless
 ``--cache``), as for ``python -m validation``; ``DIR/<scene>/<value>`` links to the runs of
@@ -73,6 +80,11 @@ from validation.sweep import Runner, RunRecord, cache_key, check_scheduler, dem_
 __all__ = [
     "BOOST_STOP",
     "FAMILIES",
+    "FRONT_OBSERVABLES",
+    "LABELS",
+    "front_observables",
+    "s5_observables",
+    "summary_table",
     "Family",
     "StudyPoint",
     "analysis_version",
@@ -81,6 +93,7 @@ __all__ = [
     "extrapolated_rows",
     "finished_points",
     "link_runs",
+    "longest_first",
     "main",
     "observables",
     "run_study",
@@ -179,8 +192,56 @@ FAMILIES: dict[str, Family] = {
                  (*_COMMON, "front_speed", "front_over_eq2")),
     "s4": Family("s4", {"study": "s4_lin2022_study", "ci": "s4_lin2022"}, "config", False,
                  ("T1", "T2", "T3", "T4", "T5", "T6"),
-                 ("boost", "damage", "sub_blocks.front.phi_v", "sub_blocks.rear.phi_v",
-                  "sub_blocks.whole.phi_v")),
+                 ("boost", "damage", "front_phi_v", "rear_phi_v", "whole_phi_v",
+                  "whole_phi_E", "t_separation", "cracked", "sub_blocks.front.phi_v",
+                  "sub_blocks.rear.phi_v", "sub_blocks.whole.phi_v")),
+    "s5": Family("s5", {"study": "s5_tangjia", "ci": "s5_tangjia_ci"}, "pga", True,
+                 ("2", "5", "10"),
+                 ("equilibrium_ratio", "equilibrium_ok", "stop_time", "mean_speed_phase1",
+                  "mean_speed_phase2", "mean_speed_phase3", "peak_max_speed",
+                  "broken_shaking", "broken_after_shaking", "damage_end", "friction_share",
+                  "collision_share", "other_damping_share", "runout", "front_advance",
+                  "balance_relative")),
+}
+
+#: observables of an S3 ``--front`` run (per subdomain and joint: ``wave_speed_sub<k>``,
+#: ``crossing_time_j<k>``, ``delay_j<k>`` as well)
+FRONT_OBSERVABLES = ("wave_speed", "wave_speed_over_eq2", "wave_speed_2.5N", "wave_speed_10N",
+                     "wave_speed_sub1", "wave_speed_sub2", "wave_speed_sub3",
+                     "crossing_time_j1", "crossing_time_j2", "delay_j1", "delay_j2")
+
+#: plain column names of the summary tables (an observable not here is named as itself)
+LABELS: dict[str, str] = {
+    "boost": "boost", "damage": "damage", "fragments": "fragments",
+    "E_frag_over_E0": "E_frag/E0", "E_diss_over_E0": "E_diss/E0", "L_s": "L_s (m)",
+    "L95": "L95 (m)", "L_c": "L_c (m)", "H_over_L": "H/L",
+    "front_speed": "earlier front speed (m/s)",
+    "wave_speed": "wave speed (m/s)", "wave_speed_over_eq2": "wave speed / Eq. 2",
+    "wave_speed_2.5N": "wave speed at 2.5 N (m/s)", "wave_speed_10N": "wave speed at 10 N (m/s)",
+    "wave_speed_sub1": "speed in subdomain 1 (m/s)",
+    "wave_speed_sub2": "speed in subdomain 2 (m/s)",
+    "wave_speed_sub3": "speed in subdomain 3 (m/s)",
+    "crossing_time_j1": "joint 1 crossing time (s)", "crossing_time_j2": "joint 2 crossing time (s)",
+    "delay_j1": "joint 1 delay (s)", "delay_j2": "joint 2 delay (s)",
+    "front_phi_v": "front phi_v", "rear_phi_v": "rear phi_v", "whole_phi_v": "whole phi_v",
+    "front_phi_E": "front phi_E", "rear_phi_E": "rear phi_E", "whole_phi_E": "whole phi_E",
+    "t_separation": "separation time (s)", "cracked": "joint cracked (share of seeds)",
+    "equilibrium_ratio": "unbalanced force ratio at shaking start",
+    "equilibrium_ratio_max": "max unbalanced force ratio at shaking start",
+    "equilibrium_ek_per_mass": "E_k/M at shaking start (J/kg)",
+    "equilibrium_ok": "equilibrium check passed (share of seeds)",
+    "stop_time": "stop time (s)", "mean_speed_phase1": "mean speed phase 1 (m/s)",
+    "mean_speed_phase2": "mean speed phase 2 (m/s)",
+    "mean_speed_phase3": "mean speed phase 3 (m/s)", "peak_max_speed": "peak max speed (m/s)",
+    "broken_shaking": "broken bonds during shaking",
+    "broken_after_shaking": "broken bonds after shaking", "damage_end": "damage ratio at end",
+    "friction_share": "friction share", "collision_share": "collision share",
+    "other_damping_share": "other damping share", "runout": "runout (m)",
+    "front_advance": "front advance (m)",
+    "balance_relative": "energy residual since shaking start",
+    "sub_blocks.front.phi_v": "arc-window front phi_v",
+    "sub_blocks.rear.phi_v": "arc-window rear phi_v",
+    "sub_blocks.whole.phi_v": "arc-window whole phi_v",
 }
 
 #: the stop rule of ``--boost-only``: the running momentum boost has varied by at most
@@ -232,7 +293,8 @@ def _sized(scene: str, factor: float, value_override: tuple[tuple[str, Any], ...
 
 def study_points(family: str, values: Sequence[str], seeds: int, sizes: Sequence[float],
                  tier: str = "study", boost_only: bool = False,
-                 extra: Mapping[str, Any] | None = None) -> list[StudyPoint]:
+                 extra: Mapping[str, Any] | None = None, front: bool = False
+                 ) -> list[StudyPoint]:
     """The runs of a study: every value × seed × disk-size factor.
 
     Parameters
@@ -253,12 +315,16 @@ def study_points(family: str, values: Sequence[str], seeds: int, sizes: Sequence
         Add :data:`BOOST_STOP` to every run.
     extra : mapping, optional
         More scene overrides for every run (e.g. ``{"duration": 0.002}`` in tests).
+    front : bool
+        S3 only: the short run of the paper's front measure
+        (:data:`validation.cases.zhao2018_s3_dem.FRONT_RUN`) instead of the whole run.
 
     Returns
     -------
     list of StudyPoint
-        Seed-major order (every value and size of the first seed first), so a study
-        stopped half-way has whole seeds of every value and size.
+        Seed-major order (every value and size of the first seed first): the tables'
+        order; :func:`run_study` hands them to the workers costliest first
+        (:func:`longest_first`).
 
     Examples
     --------
@@ -268,6 +334,8 @@ def study_points(family: str, values: Sequence[str], seeds: int, sizes: Sequence
     Traceback (most recent call last):
     ...
     ValueError: study s2: --seeds 0: valid range [1, 1000]
+    >>> study_points("s3", ["T1"], 1, [1.0], "ci", front=True)[0].spec.overrides["duration"]
+    0.0006
     """
     if family not in FAMILIES:
         raise ValueError(f"study {family!r} is not known: valid studies are "
@@ -284,6 +352,18 @@ def study_points(family: str, values: Sequence[str], seeds: int, sizes: Sequence
     if len(set(sizes)) != len(sizes) or not sizes:
         raise ValueError(f"study {family}: --sizes {' '.join(map(str, sizes))}: give distinct "
                          "factors (at least one)")
+    if front and family != "s3":
+        raise ValueError(f"study {family}: --front is the S3 front measure: valid for s3 only")
+    if boost_only and family == "s5":
+        raise ValueError("study s5: --boost-only is the kink's boost: S5 has no kink")
+    if front and boost_only:
+        raise ValueError(f"study {family}: --front and --boost-only are different runs: "
+                         "give one of them")
+    front_run: dict[str, Any] = {}
+    if front:
+        from validation.cases.zhao2018_s3_dem import FRONT_RUN
+
+        front_run = dict(FRONT_RUN)
     vals = list(dict.fromkeys(fam.normalise(v) for v in values))
     seed0 = _seed(scene)
     points = []
@@ -298,6 +378,7 @@ def study_points(family: str, values: Sequence[str], seeds: int, sizes: Sequence
                     ov.update(sized)
                 if boost_only:
                     ov["run__stop"] = dict(BOOST_STOP)
+                ov.update(front_run)
                 ov.update(extra or {})
                 points.append(StudyPoint(v, seed0 + k, float(f), RunSpec(scene, ov), h))
     return points
@@ -328,7 +409,9 @@ def observables(result: Any) -> dict[str, Any]:
     """The study observables of one run (SI; fractions of E_0, the energy at release).
 
     All runs: ``n_particles``, ``steps``, ``t_end`` (s), ``stop`` (the stop rule's record
-    or None) and ``boost`` (Δp_h/p_h0).  A run that went its whole duration (no
+    or None); S3 ``--front`` runs then the front measure (:func:`front_observables`), S5
+    runs the Tangjia measures (:func:`s5_observables`), and the others ``boost``
+    (Δp_h/p_h0).  A run that went its whole duration (no
     ``--boost-only``) also: final ``damage``, ``fragments`` (≥ 10 disks), their
     mass-weighted Weibull fit (``weibull_d_c``, ``weibull_nu``, ``weibull_r2``),
     ``E_frag_over_E0``, ``E_diss_over_E0``, the runouts of :meth:`dem.Result.runout`
@@ -356,8 +439,14 @@ def observables(result: Any) -> dict[str, Any]:
         "steps": int(result.meta.get("steps", 0)),
         "t_end": t_end,
         "stop": result.meta.get("stop"),
-        "boost": float(result.momentum_boost()),
     }
+    if family == "s3" and _is_front_run(result):
+        out.update(front_observables(result))  # 0.6 ms: no boost (it has not settled)
+        return out
+    if family == "s5":
+        out.update(s5_observables(result))  # no kink: no boost
+        return out
+    out["boost"] = float(result.momentum_boost())
     if stop_rule:
         return out  # ended on the boost: later observables are not final
     from boost.fragments import fit_weibull
@@ -391,20 +480,127 @@ def observables(result: Any) -> dict[str, Any]:
                    front_over_eq2=float(o["front_speed"]) / vp, v_p_eq2=vp,
                    damage_layers=o["damage_layers"], boost_fragments=o["boost_fragments"])
     elif family == "s4":
-        from dem.observables.sub_blocks import transition_changes
+        from validation.cases.lin2022_s4_dem import observe as s4_observe
 
-        o = transition_changes(result)
+        o4 = s4_observe(result, str(result.param("particles__block__joints")))
+        arc = o4["arc"]
         out.update(_flat({"sub_blocks": {str(g): {k: float(v) for k, v in ch.as_dict().items()}
-                                         for g, ch in o["changes"].items()}}))
-        out.update(t_before=o["t_before"], t_after=o["t_after"])
+                                         for g, ch in arc["changes"].items()}}))
+        out.update(t_before=arc["t_before"], t_after=arc["t_after"])
+        for part in ("whole", "front", "rear"):
+            out[f"{part}_phi_v"] = float(o4[f"phi_v {part}"])
+            out[f"{part}_phi_E"] = float(o4[f"phi_E {part}"])
+        out.update(t_separation=float(o4["t_sep"]), cracked=float(bool(o4["cracked"])),
+                   t_first_break=float(o4["t_first_break"]),
+                   separation_window=float(o4["window"]), separation_late=bool(o4["late"]))
+    return out
+
+
+def s5_observables(result: Any) -> dict[str, Any]:
+    """The S5 (Tangjia 2020) measures of one run, flat (SI; times in s after the start of
+    the shaking): the equilibrium check at the start of the shaking, the stop time, the
+    mean speed of each of the paper's three phases, the broken bonds during and after the
+    shaking, the final damage ratio, the shares of the energy dissipated since the start of
+    the shaking (friction, collisions = dashpots, other damping), runout, front advance and
+    the energy residual since the start (:func:`validation.cases.tangjia2020_s5_dem.observe`,
+    :mod:`dem.observables.tangjia`).
+
+    Examples
+    --------
+    >>> import dem
+    >>> r = dem.run(dem.load_scene("s5_tangjia_ci"), progress=False)  # doctest: +SKIP
+    >>> 0 <= s5_observables(r)["friction_share"] <= 1                 # doctest: +SKIP
+    True
+    """
+    from validation.cases.tangjia2020_s5_dem import observe as s5_observe
+
+    o = s5_observe(result)
+    eq, part, bonds = o["eq"], o["partition"], o["bonds"]
+    out: dict[str, Any] = {
+        "t_shaking_start": float(o["t_start"]), "equilibrium_ratio": float(eq.ratio_mean),
+        "equilibrium_ratio_max": float(eq.ratio_max),
+        "equilibrium_ek_per_mass": float(eq.kinetic_per_mass),
+        "equilibrium_ok": float(eq.ok), "stop_time": float(o["stop_time"]),
+        "peak_max_speed": float(o["peak_max_speed"]),
+        "broken_shaking": float(bonds["broken_shaking"]),
+        "broken_after_shaking": float(bonds["broken_after_shaking"]),
+        "damage_end": float(bonds["damage_end"]),
+        "friction_share": float(part["friction_share"]),
+        "collision_share": float(part["collision_share"]),
+        "other_damping_share": float(part["other_damping_share"]),
+        "dissipated_since_start": float(part["total"]), "w_ext": float(part["w_ext"]),
+        "runout": float(o["runout"]), "front_advance": float(o["front_advance"]),
+        "balance_relative": float(o["balance"]["relative"]),
+    }
+    for k, ph in enumerate(o["phases"]):
+        out[f"mean_speed_phase{k + 1}"] = float(ph.mean_speed)
+    return out
+
+
+def _is_front_run(result: Any) -> bool:
+    """True for a run with snapshots dense enough for the paper's front curves (≤ half
+    their 10 μs spacing): the ``--front`` runs."""
+    from dem.observables.force_front_paper import PAPER_CURVE_SPACING_S
+
+    dt_snap = float(result.scene.get("run", {}).get("snapshot_interval", 0.0) or 0.0)
+    return 0.0 < dt_snap <= 0.5 * PAPER_CURVE_SPACING_S
+
+
+def front_observables(result: Any) -> dict[str, Any]:
+    """Zhao et al. 2018's front measure of one S3 ``--front`` run (SI).
+
+    ``wave_speed`` (m/s): the near-field speed of the 5 N, 10 μs first-wave front
+    (:func:`dem.observables.force_front_paper.paper_front`, joint cuts of the run's
+    configuration, bands 3 mm wide); ``wave_speed_over_eq2`` over Zhao 2018 Eq. 2 from the
+    paper's constants (1132 m/s); ``wave_speed_2.5N`` and ``wave_speed_10N`` at half and twice
+    the threshold (the sensitivity to the per-contact mapping of the 5 N);
+    ``wave_speed_sub<k>`` the speed in subdomain k from the impact end;
+    ``crossing_time_j<k>`` and ``delay_j<k>`` (s) at joint k (NaN where the first wave does
+    not cross it); ``n_cuts``.
+
+    Examples
+    --------
+    >>> import dem
+    >>> r = dem.run(dem.load_scene("s3_zhao2018", config="T2", duration=2e-4,
+    ...                            front_cadence=2e-6), progress=False)  # doctest: +SKIP
+    >>> front_observables(r)["wave_speed"] > 0                          # doctest: +SKIP
+    True
+    """
+    from dem.joints import zhao2018_joints
+    from dem.observables.force_front_paper import (
+        eq2_p_wave_speed,
+        joint_cuts,
+        threshold_sensitivity,
+    )
+    from validation.cases.zhao2018_s3_dem import EQ2_CONSTANTS, JOINT_WIDTH
+
+    h = float(result.param("particles__block__height"))
+    length = float(result.param("particles__block__length"))
+    cuts = joint_cuts(zhao2018_joints(str(result.param("particles__block__joints")), length,
+                                      h), h)
+    sens = threshold_sensitivity(result, (2.5, 5.0, 10.0), cuts, cut_width=JOINT_WIDTH)
+    f = sens[5.0]
+    vp = eq2_p_wave_speed(*EQ2_CONSTANTS)
+    out: dict[str, Any] = {
+        "wave_speed": float(f.near_field_speed), "wave_speed_over_eq2": f.near_field_speed / vp,
+        "v_p_eq2": vp, "wave_speed_2.5N": float(sens[2.5].near_field_speed),
+        "wave_speed_10N": float(sens[10.0].near_field_speed), "n_cuts": len(f.cuts),
+    }
+    for k, seg in enumerate(f.segments):
+        out[f"wave_speed_sub{k + 1}"] = float(seg.speed)
+    for k in range(len(f.cuts)):
+        out[f"crossing_time_j{k + 1}"] = float(f.crossing_times[k])
+        out[f"delay_j{k + 1}"] = float(f.delays[k])
     return out
 
 
 @functools.cache
 def analysis_version() -> str:
     """Version of the analysis: a hash of this module, the Weibull fit
-    (:mod:`boost.fragments`) and the S3 observables; cached observables made by another
-    version are derived again from ``result.npz``.
+    (:mod:`boost.fragments`), the S3 and S4 cases' measures and dem's measuring code
+    (:func:`validation.sweep.dem_analysis_sources`: ``dem/observe.py``,
+    ``dem/observables/``); cached observables made by another version are derived again
+    from ``result.npz``.
 
     Examples
     --------
@@ -412,12 +608,17 @@ def analysis_version() -> str:
     12
     """
     import boost.fragments
+    import validation.cases.lin2022_s4_dem as s4
     import validation.cases.zhao2018_s3_dem as s3
+    from validation.sweep import dem_analysis_sources
 
     h = hashlib.sha256()
-    for mod in (sys.modules[__name__], boost.fragments, s3):
+    for mod in (sys.modules[__name__], boost.fragments, s3, s4):
         h.update(inspect.getsource(mod).encode())
+    for path in dem_analysis_sources():
+        h.update(path.read_bytes())
     return h.hexdigest()[:12]
+
 
 OBS_NAME = "observables.json"
 
@@ -620,6 +821,24 @@ def finished_points(points: Sequence[StudyPoint], runner: Runner,
     return out
 
 
+def longest_first(points: Sequence[StudyPoint]) -> list[StudyPoint]:
+    """``points`` in the order they are handed to the workers: the costliest first (a run
+    costs ~ size⁻³ particle-steps: N ∝ size⁻², dt ∝ size), equal costs in their own order.
+
+    Longest-processing-time-first scheduling: the last runs to start are the short ones, so
+    the workers finish at nearly the same time instead of one of them running the largest
+    run alone at the end (with seeds × sizes in seed-major order the finest run of the last
+    seed would start last).
+
+    Examples
+    --------
+    >>> pts = study_points("s2", ["70"], 2, [1.0, 0.5], "ci")
+    >>> [(p.seed, p.size) for p in longest_first(pts)]
+    [(1, 0.5), (2, 0.5), (1, 1.0), (2, 1.0)]
+    """
+    return sorted(points, key=lambda p: -(p.size ** -3.0))
+
+
 def run_study(points: Sequence[StudyPoint], cache_dir: str | os.PathLike[str], *,
               runner: Runner | None = None, use_dask: bool = True, scheduler: str | None = None,
               n_workers: int | None = None, progress: bool = True,
@@ -658,8 +877,8 @@ def run_study(points: Sequence[StudyPoint], cache_dir: str | os.PathLike[str], *
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     workers = n_workers or max(1, min(cores or 1, len(points)))
     records: dict[RunSpec, RunRecord] = sweep(
-        [p.spec for p in points], runner, root, use_dask=use_dask, scheduler=scheduler,
-        n_workers=workers, progress=progress)
+        [p.spec for p in longest_first(points)], runner, root, use_dask=use_dask,
+        scheduler=scheduler, n_workers=workers, progress=progress)
     out = []
     for p in points:
         rec = records[p.spec]
@@ -836,6 +1055,54 @@ def s2_comparison(means: Mapping[float, Mapping[str, float]]) -> list[str]:
     return lines
 
 
+def _cell(r: Mapping[str, Any]) -> str:
+    if not r["n"]:
+        return "-"
+    if not math.isfinite(r["sd"]):
+        return f"{_g(r['mean'])} ({r['n']})"
+    return f"{_g(r['mean'])} ± {_g(r['sd'], 2)} ({r['n']})"
+
+
+def summary_table(family: str, rows: Sequence[Mapping[str, Any]], names: Sequence[str]
+                  ) -> tuple[list[str], list[dict[str, Any]]]:
+    """One row per value × disk size, one column per observable (:data:`LABELS`): the
+    markdown lines ("mean ± sd (n seeds)") and the csv rows (``<label> mean``, ``sd``,
+    ``n``).  Observables no run has are left out.
+
+    Examples
+    --------
+    >>> rows = [{"value": "T1", "size": 1.0, "h_mm": 0.17, "disks": 21345,
+    ...          "observable": "boost", "n": 3, "mean": 0.52, "sd": 0.011}]
+    >>> md, csv_rows = summary_table("s3", rows, ["boost", "damage"])
+    >>> md[0], md[2]
+    ('| config | size | disks | boost |', '| T1 | 1 | 21345 | 0.52 ± 0.011 (3) |')
+    >>> csv_rows[0]["boost sd"]
+    0.011
+    """
+    fam = FAMILIES[family]
+    have = [n for n in names if any(r["observable"] == n and r["n"] for r in rows)]
+    keys = list(dict.fromkeys((r["value"], r["size"]) for r in rows))
+    by = {(r["value"], r["size"], r["observable"]): r for r in rows}
+    head = [fam.key, "size", "disks", *(LABELS.get(n, n) for n in have)]
+    md = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out = []
+    for value, size in keys:
+        first = next(r for r in rows if r["value"] == value and r["size"] == size)
+        cells = [str(value), f"{size:g}", _g(first["disks"])]
+        row: dict[str, Any] = {fam.key: value, "size": size, "h_mm": first["h_mm"],
+                               "disks": first["disks"]}
+        for n in have:
+            r = by.get((value, size, n))
+            cells.append(_cell(r) if r else "-")
+            label = LABELS.get(n, n)
+            row.update({f"{label} mean": r["mean"] if r else math.nan,
+                        f"{label} sd": r["sd"] if r else math.nan,
+                        f"{label} n": r["n"] if r else 0})
+        md.append("| " + " | ".join(cells) + " |")
+        out.append(row)
+    return md, out
+
+
 def write_tables(family: str, results: Sequence[PointResult], out: str | os.PathLike[str],
                  names: Sequence[str] | None = None) -> str:
     """Write ``OUT/<family>_study.md``, ``OUT/<family>_study.csv`` (statistics),
@@ -913,6 +1180,16 @@ def write_tables(family: str, results: Sequence[PointResult], out: str | os.Path
         w = csv.DictWriter(fh, fieldnames=ex_cols, extrasaction="ignore")
         w.writeheader()
         w.writerows(e for e in extra if "q0" in e)
+    smd, srows = summary_table(family, rows, names)
+    (out / f"{family}_summary.md").write_text(
+        f"# Study {family}: summary\n\nmean ± sample sd (finished seeds) per {fam.key} and "
+        "disk size; units in the column names (SI); size = factor on the scene's disk "
+        "radii.\n\n" + "\n".join(smd) + "\n")
+    if srows:
+        with (out / f"{family}_summary.csv").open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(srows[0]))
+            w.writeheader()
+            w.writerows(srows)
     run_cols = ["value", "seed", "size", "status", "seconds", "path", *names]
     with (out / f"{family}_runs.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=run_cols)
@@ -957,18 +1234,25 @@ def link_runs(results: Sequence[PointResult], out: str | os.PathLike[str]) -> li
 # --------------------------------------------------------------------------------------------
 # Command line: python -m validation study ...
 # --------------------------------------------------------------------------------------------
-def _known_observables(family: str, boost_only: bool) -> list[str]:
+def _known_observables(family: str, boost_only: bool, front: bool = False) -> list[str]:
     """Scalar observables :func:`observables` gives for ``family`` (S4's sub-block
     changes aside)."""
+    if family == "s5":
+        return [*FAMILIES["s5"].observables, "t_shaking_start", "equilibrium_ratio_max",
+                "equilibrium_ek_per_mass", "dissipated_since_start", "w_ext", "t_end", "steps"]
     if boost_only:
         return ["boost", "t_end", "steps"]
+    if front:
+        return [*FRONT_OBSERVABLES, "v_p_eq2", "n_cuts", "t_end", "steps"]
     out = ["boost", "damage", "fragments", "weibull_d_c", "weibull_nu", "weibull_r2",
            "E_frag_over_E0", "E_diss_over_E0", "residual", "L_s", "L95", "L_c", "H_over_L",
            "t_end", "steps"]
     if family == "s3":
         out += ["front_speed", "front_over_eq2", "v_p_eq2", "boost_fragments"]
     if family == "s4":
-        out += ["t_before", "t_after"]
+        out += ["t_before", "t_after", "t_first_break", "separation_window",
+                *(f"{part}_phi_{q}" for part in ("whole", "front", "rear") for q in "vE"),
+                "t_separation", "cracked"]
     return out
 
 
@@ -1003,6 +1287,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="scene resolution: study (≥ 20,000 disks) or ci (~500; default study)")
     p.add_argument("--boost-only", action="store_true",
                    help="end each run when the boost has settled; tabulate only the boost")
+    p.add_argument("--front", action="store_true",
+                   help="s3: the short run of Zhao 2018's front measure (0.6 ms, snapshots "
+                        "every 2 us); tabulate the front speeds")
     p.add_argument("--observables", nargs="+", metavar="NAME",
                    help="observables tabulated (default: the family's)")
     p.add_argument("--out", default="study_out", help="folder for the tables (default study_out/)")
@@ -1031,7 +1318,7 @@ def main(argv: Sequence[str] | None = None, *, runner: Runner | None = None) -> 
     >>> with contextlib.redirect_stderr(io.StringIO()) as err:
     ...     status = main(["s9"])
     >>> status, err.getvalue().strip()
-    (2, "python -m validation study: error: study 's9' is not known: valid studies are s2 s3 s4")
+    (2, "python -m validation study: error: study 's9' is not known: valid studies are s2 s3 s4 s5")
     """
     from dem.cli_errors import guarded
 
@@ -1048,17 +1335,20 @@ def _main(argv: Sequence[str] | None, runner: Runner | None) -> int:
     fam = FAMILIES[a.family]
     if a.workers is not None and not 1 <= a.workers <= 1024:
         raise UsageError(f"--workers {a.workers}: valid range [1, 1024]")
-    names = a.observables or (["boost"] if a.boost_only else list(fam.observables))
-    known = _known_observables(a.family, a.boost_only)
+    names = a.observables or (["boost"] if a.boost_only else list(FRONT_OBSERVABLES)
+                              if a.front else list(fam.observables))
+    known = _known_observables(a.family, a.boost_only, a.front)
     bad = [n for n in names if n not in known and not (
-        a.family == "s4" and not a.boost_only and n.startswith("sub_blocks."))]
+        a.family == "s4" and not a.boost_only and n.startswith("sub_blocks."))
+        and not (a.front and n.startswith(("wave_speed_sub", "crossing_time_j", "delay_j")))]
     if bad:
         raise UsageError(f"--observables {' '.join(bad)}: valid for {a.family}"
-                         f"{' --boost-only' if a.boost_only else ''} are {' '.join(known)}"
+                         f"{' --boost-only' if a.boost_only else ''}{' --front' if a.front else ''}"
+                         f" are {' '.join(known)}"
                          + (" sub_blocks.<front|middle|rear|whole>.<quantity>"
                             if a.family == "s4" and not a.boost_only else ""))
     points = study_points(a.family, a.values or list(fam.values), a.seeds, a.sizes, a.tier,
-                          boost_only=a.boost_only)
+                          boost_only=a.boost_only, front=a.front)
     out = Path(a.out)
     cache = Path(a.cache) if a.cache else out / ".rockboost_cache"
     for flag, folder in (("--out", out), ("--cache", cache)):

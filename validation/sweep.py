@@ -10,7 +10,8 @@ Every case declares the runs it needs as :class:`~validation.core.RunSpec` objec
   sequentially in this process with ``use_dask=False`` (``--no-dask``, for debugging);
 * results are cached on disk under ``cache_dir`` keyed by :func:`cache_key` — a SHA-256 of
   the scene's content hash (``Scene.content_hash()``) and the code version (a hash of the
-  ``dem`` sources) — so a rerun skips finished runs;
+  ``dem`` sources that make a run, :func:`dem_code_version`; the analysis, file formats and
+  command lines are left out) — so a rerun skips finished runs;
 * each run is written by the worker into a temporary directory inside ``cache_dir`` which is
   then renamed atomically to ``cache_dir/<key>/``: an interrupted sweep loses only the runs in
   flight (their temporary directories are removed on the next sweep: those of processes of
@@ -61,6 +62,8 @@ __all__ = [
     "check_scheduler",
     "dem_available",
     "dem_code_version",
+    "dem_analysis_sources",
+    "ANALYSIS_ONLY",
     "dem_runner",
     "dedupe",
     "execute_one",
@@ -597,8 +600,38 @@ def dem_available() -> str | None:
     return None
 
 
-def dem_code_version() -> str:
-    """Version of the DEM code: package version plus a hash of every ``dem/**/*.py`` and scene file.
+#: files of ``dem/`` that read or write runs but cannot change a run's numbers (analysis,
+#: file formats, the LAMMPS export, command lines, the cost estimate): left out of
+#: :func:`dem_code_version`, so editing them keeps the cached runs; the analysis parts are in
+#: :func:`dem_analysis_sources` instead, whose hash versions cached observables
+ANALYSIS_ONLY = ("observables/", "formats/", "lammps/", "cli.py", "cli_args.py",
+                 "cli_errors.py", "cost.py", "__main__.py")
+
+
+def _dem_root() -> Path:
+    import dem
+
+    return Path(dem.__file__).parent
+
+
+def _dem_files(root: Path) -> list[Path]:
+    return [p for p in sorted(root.rglob("*"))
+            if p.is_file() and p.suffix in {".py", ".toml", ".csv", ".txt"}
+            and "__pycache__" not in p.parts]
+
+
+def _analysis_only(rel: str) -> bool:
+    return any(rel.startswith(a) if a.endswith("/") else rel == a for a in ANALYSIS_ONLY)
+
+
+def dem_code_version(root: str | os.PathLike[str] | None = None) -> str:
+    """Version of the DEM code that makes a run: the package version plus a hash of every
+    ``dem/**/*.py`` and scene file except :data:`ANALYSIS_ONLY`.
+
+    Parameters
+    ----------
+    root : path, optional
+        The ``dem`` package folder (default: the imported one).
 
     Examples
     --------
@@ -613,16 +646,31 @@ def dem_code_version() -> str:
         version = "unknown"
     h = hashlib.sha256()
     try:
-        import dem
-
-        root = Path(dem.__file__).parent
-        for p in sorted(root.rglob("*")):
-            if p.is_file() and p.suffix in {".py", ".toml", ".csv", ".txt"} and "__pycache__" not in p.parts:
-                h.update(str(p.relative_to(root)).encode())
+        base = Path(root) if root is not None else _dem_root()
+        for p in _dem_files(base):
+            rel = p.relative_to(base).as_posix()
+            if not _analysis_only(rel):
+                h.update(rel.encode())
                 h.update(p.read_bytes())
     except Exception as exc:  # pragma: no cover
         h.update(repr(exc).encode())
     return f"rockboost-{version}-dem-{h.hexdigest()[:12]}"
+
+
+def dem_analysis_sources(root: str | os.PathLike[str] | None = None) -> list[Path]:
+    """The ``dem`` files that measure a finished run: ``observe.py`` (:class:`dem.Result`)
+    and ``observables/``; a change there re-derives cached observables
+    (:func:`validation.study.analysis_version`) without making the runs again.
+
+    Examples
+    --------
+    >>> any(p.name == "separation.py" for p in dem_analysis_sources())
+    True
+    """
+    base = Path(root) if root is not None else _dem_root()
+    return [p for p in _dem_files(base) if p.suffix == ".py"
+            and (p.relative_to(base).as_posix().startswith("observables/")
+                 or p.relative_to(base).as_posix() == "observe.py")]
 
 
 def _dem_scene_hash(scene: str, overrides: Mapping[str, Any]) -> str:

@@ -29,13 +29,20 @@ Definitions (this module)
   has reached.
 * **First wave only**: the curves are used from the first one with a reached disk up to the
   first one whose front position is within ``end_margin`` of the block's far end (the
-  front has crossed the block; later curves hold reflections and the bulk loading).
+  front has crossed the block; later curves hold reflections and the bulk loading), and,
+  beyond the last joint, up to the first curve after which the front advances by less than
+  a quarter of the near-field advance per curve: the front rests a few mm before the
+  stress-free rear face,
+  where the reflected wave cancels the compression (at study size the intact block's front
+  runs at ~1070 m/s to 86 mm of its 95 mm and then rests at 89 mm for 30 μs), and that
+  rest is the boundary, not the wave.
 * **Speed in a subdomain**: the least-squares slope of s_k against t_k over the curves whose
-  front lies in one part of the block between joints (``cuts``: the joints' u positions;
-  each joint band of width w is excluded, w/2 either side), as the paper's b/m/u
-  subdomains, and advanced both into that curve and out of it (a curve after which the
-  front rests, at a joint face or the block's end, shows a position reached at an unknown
-  time since the previous curve).  **Delay at a joint**: the time between the line of the
+  front lies in one part of the block between joints (``cuts``: the joints' u positions),
+  outside the joint zones — each band of width w and one band width either side, 1.5 w
+  from the cut, where the front slows against a joint face (that time is the crossing
+  time) — as the paper's b/m/u subdomains, and advanced both into that curve and out of it
+  (a curve after which the front rests shows a position reached at an unknown time since
+  the previous curve).  **Delay at a joint**: the time between the line of the
   subdomain before it and the line of the subdomain after it, both evaluated at the joint's
   position (time lost crossing it; 0 for an unhindered front).  **Crossing time**: the time
   the front takes through the joint zone — the band and one band width either side, where a
@@ -43,7 +50,8 @@ Definitions (this module)
   curves (3 w / v for an unhindered front); it does not rest on the subdomain lines, which
   a front slowing near a joint face bends.
 * **Near-field speed**: the slope over the curves with the front within ``near_field`` of the
-  impact end (default: the first subdomain, or the first half of the block when intact).
+  impact end (default: the first subdomain up to the first joint zone, or the first half of
+  the block when intact).
 """
 
 from __future__ import annotations
@@ -338,7 +346,7 @@ def _first_time(t: np.ndarray, s: np.ndarray, level: float) -> float:
 
 def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
                        cut_width: float = 0.0, near_field: float | None = None,
-                       min_curves: int = 2) -> PaperFront:
+                       min_curves: int = 2, stall_ratio: float = 0.25) -> PaperFront:
     """Speed per subdomain, delay at each joint and near-field speed (module docstring).
 
     Parameters
@@ -348,13 +356,19 @@ def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
     cuts : sequence of float, optional
         Joint positions along u (m), e.g. from :func:`joint_cuts`.
     cut_width : float, optional
-        Joint band width (m): curves with the front within ``cut_width / 2`` of a cut are
-        in no subdomain.
+        Joint band width w (m): curves with the front within the joint zone, 1.5 w of a
+        cut (the band and one band width either side), are in no subdomain.
     near_field : float, optional
         Distance from the impact end (m) of the near-field fit; default the first cut less
-        ``cut_width / 2``, or half the block when there is no cut.
+        1.5 ``cut_width``, or half the block when there is no cut.
     min_curves : int, optional
         Curves needed for a line (≥ 2; default 2).
+    stall_ratio : float, optional
+        Beyond the last joint zone the first wave ends at the first curve after which the
+        front advances by less than this fraction of the near-field advance per curve
+        (near-field speed × spacing): the rest at the stress-free rear face (default 0.25,
+        in (0, 1)).  A subdomain past the last joint that the front crosses at less than
+        this fraction of the near-field speed then has no line (NaN), not a biased one.
 
     Returns
     -------
@@ -379,6 +393,8 @@ def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
     """
     if min_curves < 2:
         raise ValueError(f"min_curves must be >= 2; got {min_curves!r}")
+    if not 0.0 < float(stall_ratio) < 1.0:
+        raise ValueError(f"stall_ratio = {stall_ratio!r}: expected a number in (0, 1)")
     cs = sorted(float(c) for c in cuts)
     hw = 0.5 * float(cut_width)
     edges = [-math.inf, *cs, math.inf]
@@ -391,14 +407,38 @@ def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
     # and a curve after which it stops (at a joint face or the block's end) shows a position
     # reached at an unknown time since the previous curve: keep the curves where the front
     # advanced into and out of them
-    if s.size:
+    nf = (cs[0] - zone if cs else 0.5 * curves.length) if near_field is None else float(near_field)
+
+    def advancing(t: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not s.size:
+            return t, s
         step = np.diff(s) > 0.0
         adv = np.concatenate([[True], step]) & np.concatenate([step, [False]])
-        t, s = t[adv], s[adv]
+        return t[adv], s[adv]
+
+    ta, sa = advancing(t, s)
+    m = sa <= nf
+    nfs = _line(ta[m], sa[m])[0] if int(m.sum()) >= min_curves and np.ptp(ta[m]) > 0 else math.nan
+    if s.size > 1 and math.isfinite(nfs) and nfs > 0.0:
+        # the stress-free rear face: beyond the last joint zone the first wave ends at the
+        # first curve after which the front advances by less than stall_ratio of the
+        # near-field advance per curve (it rests where the reflection from the free face
+        # cancels the compression; that rest is the boundary, not the wave's speed)
+        last_zone = (cs[-1] + zone) if cs else -math.inf
+        ref = float(stall_ratio) * nfs * curves.spacing
+        d = np.diff(s)
+        for k in range(d.size):
+            if s[k] > last_zone and d[k] < ref:
+                t, s = t[:k + 2], s[:k + 2]
+                break
+    t, s = advancing(t, s)
     segs: list[SegmentFit] = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):
-        lo, hi = (a + hw if math.isfinite(a) else 0.0), (b - hw if math.isfinite(b)
-                                                           else curves.length)
+        # a subdomain's line: the curves with the front outside the joint zones (the band and
+        # one band width either side, where the front slows against a joint face: that time
+        # is the crossing time, not the subdomain's speed)
+        lo, hi = (a + zone if math.isfinite(a) else 0.0), (b - zone if math.isfinite(b)
+                                                             else curves.length)
         m = (s >= lo) & (s < hi) if math.isfinite(b) else (s >= lo)
         if int(m.sum()) >= min_curves and np.ptp(t[m]) > 0:
             sp, ic = _line(t[m], s[m])
@@ -406,9 +446,6 @@ def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
             sp, ic = math.nan, math.nan
         segs.append(SegmentFit(lo=lo, hi=hi, speed=sp, intercept=ic, n=int(m.sum())))
     delays = [segs[k + 1].time_at(c) - segs[k].time_at(c) for k, c in enumerate(cs)]
-    nf = (cs[0] - hw if cs else 0.5 * curves.length) if near_field is None else float(near_field)
-    m = s <= nf
-    nfs = _line(t[m], s[m])[0] if int(m.sum()) >= min_curves and np.ptp(t[m]) > 0 else math.nan
     return PaperFront(segments=segs, delays=delays, near_field_speed=nfs, near_field=nf,
                       curves=curves, cuts=tuple(cs), crossing_times=crossing)
 

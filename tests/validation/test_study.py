@@ -165,7 +165,7 @@ def _cli(argv: list[str]) -> tuple[int, str]:
 
 
 @pytest.mark.parametrize(("argv", "says"), [
-    (["s9"], "study 's9' is not known: valid studies are s2 s3 s4"),
+    (["s9"], "study 's9' is not known: valid studies are s2 s3 s4 s5"),
     (["s2", "--values", "45"], "--values 45: valid slope_deg values are 40 50 60 70 80 90"),
     (["s3", "--values", "T9"], "--values T9: valid config values are T1"),
     (["s2", "--values", "70", "--sizes", "-1"], "--sizes -1.0: valid range (0, 10]"),
@@ -234,3 +234,103 @@ def test_three_sizes_are_extrapolated_with_the_convergence_model(tmp_path: Path)
     md = study.write_tables("s2", res, tmp_path, ["boost"])
     assert "Extrapolated to zero disk size" in md and "- slope_deg 70: boost(h -> 0) = " in md
     assert (tmp_path / "s2_extrapolated.csv").read_text().count("\n") == 2
+
+
+# ------------------------------------------------------------------ measures of a study run
+def test_front_points_are_the_cases_short_front_runs() -> None:
+    """``--front``: the S3 case's front run (0.6 ms, 2 μs snapshots) for every point; other
+    families and --boost-only with it are refused."""
+    from validation.cases.zhao2018_s3_dem import FRONT_RUN
+
+    pts = study_points("s3", ["T1", "T2"], 2, [1.0], "ci", front=True)
+    assert all(p.spec.overrides["duration"] == FRONT_RUN["duration"]
+               and p.spec.overrides["front_cadence"] == FRONT_RUN["front_cadence"] for p in pts)
+    with pytest.raises(ValueError, match="valid for s3 only"):
+        study_points("s4", ["T1"], 1, [1.0], "ci", front=True)
+    with pytest.raises(ValueError, match="give one of them"):
+        study_points("s3", ["T1"], 1, [1.0], "ci", front=True, boost_only=True)
+
+
+@pytest.mark.parametrize("config", ["T1", "T2"])
+def test_front_observables_are_the_paper_front_of_the_run(config: str) -> None:
+    """The study's front observables are dem's paper_front of the run with the
+    configuration's joint cuts: one subdomain more than joints, the Eq. 2 ratio over the
+    paper's 1132 m/s, and the threshold sensitivity computed (not copied from 5 N)."""
+    from dem.observables.force_front_paper import paper_front
+    from validation.cases.zhao2018_s3_dem import FRONT_RUN
+
+    r = dem.run(dem.load_scene("s3_zhao2018", config=config, seed=1,
+                               **{**FRONT_RUN, "duration": 2.5e-4}), progress=False)
+    o = study.observables(r)
+    assert "boost" not in o                      # 0.25 ms: the boost is not set
+    assert o["n_cuts"] == (0 if config == "T1" else 1)
+    if config == "T1":                           # no joint: no cut
+        assert o["wave_speed"] == pytest.approx(paper_front(r).near_field_speed)
+    assert o["wave_speed_over_eq2"] == pytest.approx(o["wave_speed"] / 1132.0, rel=2e-3)
+    assert "wave_speed_sub2" in o if config == "T2" else "wave_speed_sub2" not in o
+    assert math.isfinite(o["wave_speed"]) and o["wave_speed"] > 0
+    assert o["wave_speed_2.5N"] != o["wave_speed_10N"]
+
+
+def test_summary_table_has_plain_columns_and_spreads(tmp_path: Path) -> None:
+    """One row per value × size; the labels of LABELS; "mean ± sd (n)" cells that a
+    changed run would change."""
+    pts = study_points("s4", ["T1", "T3"], 2, [1.0], "ci")
+    vals = {("T1", 1): -0.02, ("T1", 2): -0.04, ("T3", 1): 0.01, ("T3", 2): 0.03}
+    res = [PointResult(p, {"front_phi_v": vals[(p.value, p.seed)], "n_particles": 1900},
+                       "done") for p in pts]
+    study.write_tables("s4", res, tmp_path, ["front_phi_v", "whole_phi_E"])
+    md = (tmp_path / "s4_summary.md").read_text()
+    assert "| config | size | disks | front phi_v |" in md and "whole phi_E" not in md
+    assert "| T1 | 1 | 1900 | -0.03 ± 0.014 (2) |" in md
+    assert "| T3 | 1 | 1900 | 0.02 ± 0.014 (2) |" in md
+    import csv
+    rows = list(csv.DictReader((tmp_path / "s4_summary.csv").open()))
+    assert [r["config"] for r in rows] == ["T1", "T3"]
+    assert float(rows[0]["front phi_v mean"]) == pytest.approx(-0.03)
+    assert rows[1]["front phi_v n"] == "2"
+
+
+def test_s4_observables_are_the_separation_and_arc_measures(monkeypatch: pytest.MonkeyPatch
+                                                             ) -> None:
+    """S4 rows: Lin's separation-event changes under plain names beside the arc window's
+    ``sub_blocks.*``; the configuration read from the run's own scene."""
+    import types
+
+    import validation.cases.lin2022_s4_dem as s4
+
+    seen = {}
+    ch = types.SimpleNamespace(as_dict=lambda: {"phi_v": -0.3, "phi_e": -0.5})
+
+    def fake(result: object, config: str) -> dict:
+        seen["config"] = config
+        out = {"t_sep": 3.1e-3, "cracked": True, "t_first_break": 3.0e-3, "window": 2.8e-5,
+               "late": False, "arc": {"changes": {"front": ch}, "t_before": 1e-3,
+                                      "t_after": 4e-3}}
+        for k, part in enumerate(("whole", "front", "rear")):
+            out[f"phi_v {part}"], out[f"phi_E {part}"] = -0.01 * (k + 1), -0.02 * (k + 1)
+        return out
+
+    monkeypatch.setattr(s4, "observe", fake)
+    r = dem.run(dem.load_scene("s4_lin2022", config="T3", duration=2e-5), progress=False)
+    monkeypatch.setattr(type(r), "momentum_boost", lambda self: 0.0)  # 20 us: no floor yet
+    o = study.observables(r)
+    assert seen["config"] == "T3"
+    assert (o["whole_phi_v"], o["front_phi_v"], o["rear_phi_E"]) == (-0.01, -0.02, -0.06)
+    assert o["t_separation"] == 3.1e-3 and o["cracked"] == 1.0
+    assert o["sub_blocks.front.phi_v"] == -0.3 and o["t_after"] == 4e-3
+
+
+@pytest.mark.slow
+def test_s5_observables_of_a_short_run() -> None:
+    """S5 rows from a run through the settle phase and 10 s of shaking: shares of the
+    dissipation that sum to one with nothing unlisted, the equilibrium check's ratio,
+    a boost-free row."""
+    r = dem.run(dem.load_scene("s5_tangjia_ci", duration=40.0), progress=False)
+    o = study.observables(r)
+    assert "boost" not in o
+    shares = o["friction_share"] + o["collision_share"] + o["other_damping_share"]
+    assert shares == pytest.approx(1.0, abs=1e-9)
+    assert o["t_shaking_start"] == pytest.approx(30.0)
+    assert 0.0 < o["equilibrium_ratio"] < 1.0 and o["equilibrium_ok"] in (0.0, 1.0)
+    assert math.isfinite(o["mean_speed_phase1"]) and o["broken_after_shaking"] == 0.0

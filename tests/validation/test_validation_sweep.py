@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import pytest
 
@@ -122,3 +123,30 @@ def test_local_cluster_with_fake_runner(tmp_path):
     again = sweep(SPECS, fake_runner(calls), cache, use_dask=True, progress=False)
     assert all(r.cached for r in again.values()) and count_calls(calls) == 6
     assert elapsed < 20.0
+
+
+def test_the_run_version_ignores_analysis_files_and_the_analysis_version_does_not(
+        tmp_path: Path) -> None:
+    """dem_code_version hashes what makes a run: an edit in dem/observables or a command
+    line keeps the cached runs; an edit in an effect or a scene file makes them anew; the
+    analysis sources (observe.py, observables/) are what versions the study's observables."""
+    import shutil
+
+    import dem
+    from validation.sweep import dem_analysis_sources, dem_code_version
+
+    root = tmp_path / "dem"
+    shutil.copytree(Path(dem.__file__).parent, root,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    v0 = dem_code_version(root)
+    assert v0 == dem_code_version()
+    for rel in ("observables/separation.py", "cli.py", "formats/vtk.py", "cost.py"):
+        (root / rel).write_text((root / rel).read_text() + "\n# analysis edit\n")
+        assert dem_code_version(root) == v0, rel
+    names = {p.relative_to(root).as_posix() for p in dem_analysis_sources(root)}
+    assert "observables/separation.py" in names and "observe.py" in names
+    assert "engine.py" not in names
+    for rel in ("effects/contact.py", "scenes/s3_zhao2018.toml", "engine.py"):
+        before = dem_code_version(root)
+        (root / rel).write_text((root / rel).read_text() + "\n# physics edit\n")
+        assert dem_code_version(root) != before, rel

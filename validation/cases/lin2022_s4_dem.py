@@ -83,8 +83,29 @@ BONDED_JOINTS = ("T2", "T3", "T5", "T6")
 PARTS = ("whole", "front", "rear")
 
 
-def _observe(result: Any, config: str) -> dict[str, Any]:
-    """The separation measure and the arc-window measure of one run (module docstring)."""
+def observe(result: Any, config: str) -> dict[str, Any]:
+    """The separation measure and the arc-window measure of one run (module docstring).
+
+    Parameters
+    ----------
+    result : dem.Result
+        A run of ``s4_lin2022`` or ``s4_lin2022_study`` with configuration ``config``.
+    config : str
+        T1–T6 (its number of joints picks the sub-blocks).
+
+    Returns
+    -------
+    dict
+        ``t_sep`` (s), ``cracked``, ``t_complete``, ``t_first_break``, ``window`` (s),
+        ``late``, ``phi_v <part>`` and ``phi_E <part>`` at the separation event and
+        ``arc phi_v <part>``, ``arc phi_E <part>`` over the arc window (part: whole, front,
+        rear; with two joints rear = middle + rear), ``arc`` and ``residual``.
+
+    Examples
+    --------
+    >>> sorted(N_JOINTS) == ["T1", "T2", "T3", "T4", "T5", "T6"]  # the configurations
+    True
+    """
     from dem.observables.separation import separation
     from dem.observables.sub_blocks import transition_changes
 
@@ -210,7 +231,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     obs: dict[str, list[dict[str, Any]]] = {}
     for c in CONFIGS[tier]:
         seeds = SEEDS if c in ENSEMBLE[tier] else SEEDS[:1]
-        obs[c] = [_observe(results[RunSpec(CI_SCENE, {"config": c, "seed": s})].payload, c)
+        obs[c] = [observe(results[RunSpec(CI_SCENE, {"config": c, "seed": s})].payload, c)
                   for s in seeds]
         res = max(o["residual"] for o in obs[c])
         rows.append(Outcome(NAME, f"{c}: energy balance residual (largest over seeds)", res, 0.0,
@@ -228,7 +249,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
         rows += _difference_rows(b, ens[0], obs)
     if tier == "full":
         for c in CONFIGS["full"]:
-            o = _observe(results[RunSpec(SCENE["full"], {"config": c})].payload, c)
+            o = observe(results[RunSpec(SCENE["full"], {"config": c})].payload, c)
             rows.append(Outcome(NAME, f"{c}: energy balance residual (study size)", o["residual"],
                                 0.0, "E0", "agrees" if o["residual"] <= 0.01 else "disagrees",
                                 "tolerance 1 % of E_0", expected_to_agree=True,

@@ -106,8 +106,28 @@ def _balance_since(series: Mapping[str, Any], t0: float) -> dict[str, float]:
             "relative": residual / conv if conv else math.nan}
 
 
-def _observe(result: Any) -> dict[str, Any]:
-    """The S5 measures of one run (see the module doc)."""
+def observe(result: Any) -> dict[str, Any]:
+    """The S5 measures of one run (see the module doc).
+
+    Parameters
+    ----------
+    result : dem.Result
+        A run of ``s5_tangjia`` or ``s5_tangjia_ci`` that reached the shaking.
+
+    Returns
+    -------
+    dict
+        ``t_start``, ``t_end_shaking``, ``t_end`` (s), ``eq``
+        (:class:`dem.observables.tangjia.EquilibriumCheck`), ``phases`` (three
+        :class:`~dem.observables.tangjia.MotionPhase`), ``bonds``, ``partition``,
+        ``balance``, ``stop_time`` (s after the start of the shaking), ``runout``,
+        ``front_advance`` (m), ``peak_max_speed`` (m/s).
+
+    Examples
+    --------
+    >>> FAST.overrides["duration"]  # the fast tier's run: settle + the first 10 s of shaking
+    40.0
+    """
     from dem.observables import tangjia as tj
 
     t0, t1 = tj.shaking_window(result)
@@ -153,7 +173,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
 
     specs = [FAST] if tier == "fast" else list(FULL)
     seeds = SEEDS[:1] if tier == "fast" else SEEDS
-    obs = [_observe(results[sp].payload) for sp in specs]
+    obs = [observe(results[sp].payload) for sp in specs]
     window = ("first 10 s of the shaking" if tier == "fast"
               else "from the start of the shaking to 120 s")
     rows: list[Outcome] = []

@@ -116,3 +116,40 @@ def test_eq2_from_the_papers_constants():
 def test_joint_cuts_of_transversal_and_inclined_joints():
     assert joint_cuts(zhao2018_joints("T2", 0.095, 0.0475), 0.0475) == pytest.approx((0.0475,))
     assert joint_cuts(zhao2018_joints("T4", 0.095, 0.0475), 0.0475) == ()
+
+
+def _creeping_front(u, v1, v2, cut, zone, creep, t_on=3e-6):
+    """A front at v1 that creeps through the joint zone (cut ± zone) at ``creep`` m/s, then
+    goes on at v2, rests 15 mm before the rear face for 60 μs and then creeps to it at
+    ``creep`` (the force front near a stress-free face)."""
+    a, b = cut - zone, cut + zone
+    t_a = t_on + a / v1
+    t_b = t_a + (b - a) / creep
+    arr = np.where(u < a, t_on + u / v1, np.where(u <= b, t_a + (u - a) / creep,
+                                                  t_b + (u - b) / v2))
+    stall = L - 15e-3
+    t_stall = t_b + (stall - b) / v2
+    return np.where(u > stall, t_stall + 60e-6 + (u - stall) / creep, arr)
+
+
+def test_subdomain_speeds_leave_out_the_joint_zone_and_the_rear_face_stall():
+    """The front slows against the joint face (here: creeps through the whole joint zone)
+    and stalls before the stress-free rear face: neither is a subdomain's speed; both
+    subdomain lines give the speeds the front has there, and the crossing time holds the
+    joint's slowing."""
+    rng = np.random.default_rng(5)
+    u, v = _block(rng, 8000)
+    v1, v2, cut, w, creep = 1000.0, 800.0, 0.05, 3e-3, 100.0
+    times = np.arange(0.0, 4e-4, 1e-6)
+    f = _signal(times, _creeping_front(u, v1, v2, cut, 1.5 * w, creep))
+    pf = paper_front_speeds(front_curves(times, u, v, f, band_width=H / 10, length=L), [cut],
+                            cut_width=w)
+    s1, s2 = pf.segments
+    assert s1.speed == pytest.approx(v1, rel=0.05) and s2.speed == pytest.approx(v2, rel=0.05)
+    assert pf.near_field_speed == pytest.approx(v1, rel=0.05)
+    assert pf.crossing_times[0] == pytest.approx(3 * w / creep, abs=PAPER_CURVE_SPACING_S)
+    # the creep after the rest (15 curves at 100 m/s) is left out of the last line
+    assert s2.n <= 5
+    with pytest.raises(ValueError, match="stall_ratio"):
+        paper_front_speeds(front_curves(times, u, v, f, band_width=H / 10, length=L),
+                           stall_ratio=1.0)
