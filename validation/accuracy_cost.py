@@ -409,9 +409,99 @@ DEM_BURST_STIFFNESS_STUDY = CostStudy(
     requires=_dem_req(),
 )
 
+#: the DEM resolution series: S2 at 70 deg (CI block), boost-only runs at these disk-size
+#: factors and seeds (:func:`validation.study.study_points`); the study-size version is
+#: ``python -m validation study s2 --values 70 --seeds 3 --sizes 1 0.8 0.64 --boost-only``
+RESOLUTION_SIZES = (1.0, 0.8, 0.64)
+RESOLUTION_SEEDS = 3
+
+
+def _resolution_points(tier: str) -> list[Any]:
+    from validation.study import study_points
+
+    return study_points("s2", ["70"], RESOLUTION_SEEDS, list(RESOLUTION_SIZES), "ci",
+                        boost_only=True)
+
+
+def _resolution_runs(tier: str) -> list[RunSpec]:
+    return [p.spec for p in _resolution_points(tier)]
+
+
+def resolution_cost_points(values: Mapping[float, Sequence[float]],
+                           seconds: Mapping[float, Sequence[float]],
+                           h: Mapping[float, float]) -> list[CostPoint]:
+    """Cost–uncertainty points of a resolution series: per disk size the relative standard
+    uncertainty of the seed mean (sd / √n / |mean|) against the summed stepping time of its
+    seeds, and one point for the value extrapolated to zero disk size (its combined
+    uncertainty, :func:`dem.observables.convergence.extrapolate`, over |q0|) against the
+    summed time of every run.  There is no exact value: the "error" of these points is an
+    uncertainty.
+
+    Parameters
+    ----------
+    values, seconds : mapping
+        Disk-size factor → the seeds' values (-) and stepping times (s).
+    h : mapping
+        Disk-size factor → mean disk radius (m).
+
+    Examples
+    --------
+    >>> pts = resolution_cost_points({1.0: [0.70, 0.72, 0.68], 0.8: [0.66, 0.65, 0.67],
+    ...                               0.64: [0.62, 0.63, 0.61]},
+    ...                              {1.0: [1, 1, 1], 0.8: [2, 2, 2], 0.64: [4, 4, 4]},
+    ...                              {1.0: 1.5e-3, 0.8: 1.2e-3, 0.64: 0.96e-3})
+    >>> [p.setting for p in pts][-1], round(pts[0].error, 4), pts[-1].seconds
+    ('extrapolated', 0.0165, 21.0)
+    """
+    import statistics
+
+    from dem.observables.convergence import extrapolate
+
+    pts = []
+    for f in sorted(values, reverse=True):
+        xs = list(values[f])
+        if len(xs) < 2:
+            continue
+        mean = statistics.fmean(xs)
+        u = statistics.stdev(xs) / math.sqrt(len(xs)) / abs(mean) if mean else math.inf
+        pts.append(CostPoint("DEM S2 70°: disk size", f"size={f:g}", f, u, float(sum(seconds[f])),
+                             "seed spread (standard uncertainty of the mean; no exact value)"))
+    if len(pts) >= 3:
+        sizes = sorted(values, reverse=True)
+        e = extrapolate([h[f] for f in sizes], [list(values[f]) for f in sizes])
+        total = float(sum(sum(seconds[f]) for f in sizes))
+        pts.append(CostPoint("DEM S2 70°: disk size", "extrapolated", 0.0,
+                             e.uncertainty / abs(e.q0) if e.q0 else math.inf, total,
+                             "combined uncertainty of the zero-disk-size extrapolation"))
+    return pts
+
+
+def _resolution_measure(results: Mapping[RunSpec, Any], tier: str) -> list[CostPoint]:
+    values: dict[float, list[float]] = {}
+    seconds: dict[float, list[float]] = {}
+    h: dict[float, float] = {}
+    for p in _resolution_points(tier):
+        rec = results[p.spec]
+        values.setdefault(p.size, []).append(float(rec.payload.momentum_boost()))
+        seconds.setdefault(p.size, []).append(stepping_seconds(rec))
+        h[p.size] = p.h
+    return resolution_cost_points(values, seconds, h)
+
+
+DEM_RESOLUTION_STUDY = CostStudy(
+    "DEM S2 70°: disk size",
+    "S2 at 70 deg, CI block (~530 disks at size 1), boost-only runs (stop rule) at disk sizes "
+    "1, 0.8, 0.64 with 3 packing seeds each: the relative standard uncertainty of the seed "
+    "mean of the boost at each size (no exact value exists) and of its extrapolation to zero "
+    "disk size, against the summed stepping time of the runs it needs.",
+    _resolution_measure,
+    runs=_resolution_runs,
+    requires=_dem_req(),
+)
+
 #: The studies of the report, in order.
 STUDIES: list[CostStudy] = [LAB_FRAME_QUAD, LAB_FRAME_MC, DEM_BURST_STUDY, DEM_BURST_DT_STUDY,
-                            DEM_BURST_STIFFNESS_STUDY]
+                            DEM_BURST_STIFFNESS_STUDY, DEM_RESOLUTION_STUDY]
 
 
 def run_studies(studies: Sequence[CostStudy], results: Mapping[RunSpec, Any], tier: str) -> list[StudyResult]:

@@ -239,6 +239,8 @@ LABELS: dict[str, str] = {
     "other_damping_share": "other damping share", "runout": "runout (m)",
     "front_advance": "front advance (m)",
     "balance_relative": "energy residual since shaking start",
+    "t_shaking_start": "shaking start (s)",
+    "dissipated_since_start": "total dissipated since shaking start (J)", "w_ext": "W_ext (J)",
     "sub_blocks.front.phi_v": "arc-window front phi_v",
     "sub_blocks.rear.phi_v": "arc-window rear phi_v",
     "sub_blocks.whole.phi_v": "arc-window whole phi_v",
@@ -566,6 +568,8 @@ def front_observables(result: Any) -> dict[str, Any]:
     >>> front_observables(r)["wave_speed"] > 0                          # doctest: +SKIP
     True
     """
+    import numpy as np
+
     from dem.joints import zhao2018_joints
     from dem.observables.force_front_paper import (
         eq2_p_wave_speed,
@@ -576,8 +580,12 @@ def front_observables(result: Any) -> dict[str, Any]:
 
     h = float(result.param("particles__block__height"))
     length = float(result.param("particles__block__length"))
-    cuts = joint_cuts(zhao2018_joints(str(result.param("particles__block__joints")), length,
-                                      h), h)
+    # the joints the scene drew: TJ sets are random, from the scene's seed as the bonds
+    # effect draws them (dem.effects.bonds: default_rng([run.seed, 1]))
+    rng = np.random.default_rng([int(result.param("seed")), 1])
+    cuts = joint_cuts(zhao2018_joints(
+        str(result.param("particles__block__joints")), length, h, rng=rng,
+        spacing=result.param("particles__block__joint_spacing", default=None)), h)
     sens = threshold_sensitivity(result, (2.5, 5.0, 10.0), cuts, cut_width=JOINT_WIDTH)
     f = sens[5.0]
     vp = eq2_p_wave_speed(*EQ2_CONSTANTS)

@@ -251,7 +251,7 @@ def test_front_points_are_the_cases_short_front_runs() -> None:
         study_points("s3", ["T1"], 1, [1.0], "ci", front=True, boost_only=True)
 
 
-@pytest.mark.parametrize("config", ["T1", "T2"])
+@pytest.mark.parametrize("config", ["T1", "T2", "TJ1"])
 def test_front_observables_are_the_paper_front_of_the_run(config: str) -> None:
     """The study's front observables are dem's paper_front of the run with the
     configuration's joint cuts: one subdomain more than joints, the Eq. 2 ratio over the
@@ -263,7 +263,10 @@ def test_front_observables_are_the_paper_front_of_the_run(config: str) -> None:
                                **{**FRONT_RUN, "duration": 2.5e-4}), progress=False)
     o = study.observables(r)
     assert "boost" not in o                      # 0.25 ms: the boost is not set
-    assert o["n_cuts"] == (0 if config == "T1" else 1)
+    assert o["n_cuts"] == {"T1": 0, "T2": 1}.get(config, o["n_cuts"])
+    if config == "TJ1":  # random sets drawn from the scene's seed, as the scene drew them
+        assert o["n_cuts"] >= 2
+        return  # at CI size the first subdomain holds < 2 curves: no near-field line
     if config == "T1":                           # no joint: no cut
         assert o["wave_speed"] == pytest.approx(paper_front(r).near_field_speed)
     assert o["wave_speed_over_eq2"] == pytest.approx(o["wave_speed"] / 1132.0, rel=2e-3)
