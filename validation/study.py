@@ -924,8 +924,9 @@ def stats_rows(results: Sequence[PointResult], names: Sequence[str]) -> list[dic
     Each row: ``value``, ``size`` (factor), ``disks`` (mean count of the finished runs,
     None when none finished), ``observable``, ``n`` (finished seeds), ``n_asked``,
     ``mean``, ``sd`` (sample standard deviation, ddof = 1; NaN below 2 seeds), ``min``,
-    ``max``.  An observable a finished run lacks (e.g. damage of a ``--boost-only`` run)
-    is left out of ``n``.
+    ``max``.  An observable a finished run lacks (e.g. damage of a ``--boost-only`` run),
+    or has as NaN (a measure the run does not allow), is left out of ``n``; ``n_done`` is
+    the number of finished runs.
 
     Examples
     --------
@@ -948,9 +949,12 @@ def stats_rows(results: Sequence[PointResult], names: Sequence[str]) -> list[dic
         for name in names:
             xs = [float(r.obs[name]) for r in done if name in r.obs  # type: ignore[operator]
                   and isinstance(r.obs[name], int | float)]  # type: ignore[index]
+            # n: the seeds with a value (a NaN — e.g. a front line with fewer than two
+            # curves — is no value); n_done: the finished runs
             rows.append({"value": value, "size": size, "h_mm": 1e3 * rs[0].point.h,
                          "disks": disks, "observable": name,
-                         "n": len(xs), "n_asked": len(rs), **_stats(xs)})
+                         "n": sum(not math.isnan(x) for x in xs), "n_done": len(done),
+                         "n_asked": len(rs), **_stats(xs)})
     return rows
 
 
@@ -1147,7 +1151,7 @@ def write_tables(family: str, results: Sequence[PointResult], out: str | os.Path
         mine = [r for r in rows if r["observable"] == name]
         if not any(r["n"] for r in mine):
             continue
-        head = [fam.key, "size", "h (mm)", "disks", "seeds done", "mean", "sd", "min – max"]
+        head = [fam.key, "size", "h (mm)", "disks", "seeds with a value / asked", "mean", "sd", "min – max"]
         with_paper = family == "s2" and name == "boost"
         if with_paper:
             head.append("3D (Zhao 2017 T2)")
@@ -1176,8 +1180,8 @@ def write_tables(family: str, results: Sequence[PointResult], out: str | os.Path
                    "`validation/reference`; same order = within a factor 2):", "", *lines, ""]
     text = "\n".join(md)
     (out / f"{family}_study.md").write_text(text)
-    cols = ["value", "size", "h_mm", "disks", "observable", "n", "n_asked", "mean", "sd", "min",
-            "max"]
+    cols = ["value", "size", "h_mm", "disks", "observable", "n", "n_done", "n_asked", "mean", "sd",
+            "min", "max"]
     with (out / f"{family}_study.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
         w.writeheader()
