@@ -244,7 +244,7 @@ def gouge_from_table(table: Mapping[str, Any], u: np.ndarray, v: np.ndarray, r: 
     >>> int(gouge_from_table(t, pk.u, pk.v, pk.r, 0.095, 0.0475, 1).in_band.sum())
     0
     """
-    from dem.joints import zhao2018_joints
+    from dem.joints import zhao2018_joints, zhao2018_rng
 
     spec = table.get("joints")
     fam = table.get("joint_family")
@@ -258,6 +258,6 @@ def gouge_from_table(table: Mapping[str, Any], u: np.ndarray, v: np.ndarray, r: 
     if family != "zhao2018":
         raise ValueError(f"joint_gouge_porosity: gouge bands are made for the zhao2018 joint "
                          f"family; got {spec!r}")
-    rng = np.random.default_rng([int(seed), 1])
+    rng = zhao2018_rng(int(seed))
     joints = zhao2018_joints(config, length, height, rng=rng, spacing=table.get("joint_spacing"))
     return gouge_bands(u, v, r, joints, length, height, porosity=float(n_t))

@@ -90,6 +90,7 @@ __all__ = [
     "joint_set",
     "lin2022_joints",
     "parse_dip",
+    "zhao2018_rng",
     "random_joint_set",
     "zhao2018_joints",
 ]
@@ -723,6 +724,31 @@ def random_joint_set(n_joints: int, dip_deg: float, length: float, height: float
                zip(rng.uniform(0.0, length, k), rng.uniform(0.0, height, k), strict=True)]
     return [Joint(p, probe.dip_deg, probe.dip_dir, probe.width, strength, length=trace_length,
                   name=f"random #{i + 1}") for i, p in enumerate(pts)]
+
+
+def zhao2018_rng(seed: int) -> np.random.Generator:
+    """The generator a scene draws its random Zhao 2018 joint sets (TJ1–TJ6) from: one
+    stream per scene seed, apart from the packing's (``default_rng([seed, 1])``).  The
+    bonds effect, the gouge bands and the study's front measure all call it, so that they
+    see the same joints.
+
+    Parameters
+    ----------
+    seed : int
+        The scene's ``run.seed`` (≥ 0).
+
+    Returns
+    -------
+    numpy.random.Generator
+
+    Examples
+    --------
+    >>> a = zhao2018_joints("TJ1", 0.095, 0.0475, rng=zhao2018_rng(1))
+    >>> b = zhao2018_joints("TJ1", 0.095, 0.0475, rng=zhao2018_rng(1))
+    >>> [j.point for j in a] == [j.point for j in b]
+    True
+    """
+    return np.random.default_rng([int(seed), 1])
 
 
 def zhao2018_joints(config: str, length: float, height: float,

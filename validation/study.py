@@ -568,9 +568,7 @@ def front_observables(result: Any) -> dict[str, Any]:
     >>> front_observables(r)["wave_speed"] > 0                          # doctest: +SKIP
     True
     """
-    import numpy as np
-
-    from dem.joints import zhao2018_joints
+    from dem.joints import zhao2018_joints, zhao2018_rng
     from dem.observables.force_front_paper import (
         eq2_p_wave_speed,
         joint_cuts,
@@ -580,9 +578,8 @@ def front_observables(result: Any) -> dict[str, Any]:
 
     h = float(result.param("particles__block__height"))
     length = float(result.param("particles__block__length"))
-    # the joints the scene drew: TJ sets are random, from the scene's seed as the bonds
-    # effect draws them (dem.effects.bonds: default_rng([run.seed, 1]))
-    rng = np.random.default_rng([int(result.param("seed")), 1])
+    # the joints the scene drew: TJ sets are random, drawn from the scene's seed
+    rng = zhao2018_rng(int(result.param("seed")))
     cuts = joint_cuts(zhao2018_joints(
         str(result.param("particles__block__joints")), length, h, rng=rng,
         spacing=result.param("particles__block__joint_spacing", default=None)), h)

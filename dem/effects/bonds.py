@@ -331,7 +331,7 @@ def _apply_joints(scene: Any, gname: str, ptable: dict[str, Any]) -> None:
     if spec is None:
         return
     where = f"particles.{gname}.joints"
-    from dem.joints import Joint, apply_joints, lin2022_joints, zhao2018_joints
+    from dem.joints import Joint, apply_joints, lin2022_joints, zhao2018_joints, zhao2018_rng
 
     frame = scene.frames.get(gname)
     if frame is None:
@@ -343,7 +343,7 @@ def _apply_joints(scene: Any, gname: str, ptable: dict[str, Any]) -> None:
             if not config and ptable.get("joint_family"):
                 family, config = str(ptable["joint_family"]), spec
             if family == "zhao2018":
-                rng = np.random.default_rng([scene.run.seed, 1])
+                rng = zhao2018_rng(scene.run.seed)
                 joints = zhao2018_joints(config, length, height, rng=rng,
                                          spacing=ptable.get("joint_spacing"))
             elif family == "lin2022":
