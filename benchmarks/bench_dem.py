@@ -130,7 +130,7 @@ def bonded_start_and_memory(scene: str = "s2_zhao2017_study", steps: int = 10) -
     with tempfile.TemporaryDirectory() as cache:
         cold = _child(0, steps, 1, cache, scene)
         warm = _child(0, steps, 1, cache, scene)
-    return {"scene": scene, "n": warm["n"], "n_bonds": warm["n_bonds"],
+    return {"scene": scene, "steps": steps, "n": warm["n"], "n_bonds": warm["n_bonds"],
             "cold_s": cold["wall_s"], "warm_s": warm["wall_s"],
             "cold_engine_s": cold["engine_s"], "warm_engine_s": warm["engine_s"],
             "scene_s": warm["scene_s"], "import_s": warm["import_s"],
@@ -151,7 +151,8 @@ def main() -> None:
     print(describe_machine())
     if a.bonded:
         b = bonded_start_and_memory()
-        print(f"{b['scene']} ({b['n']} disks, {b['n_bonds']} bonds), fresh process, 10 steps: "
+        print(f"{b['scene']} ({b['n']} disks, {b['n_bonds']} bonds), fresh process, "
+              f"{b['steps']} steps: "
               f"cold {b['cold_s']:.1f} s (engine {b['cold_engine_s']:.1f} s with an empty kernel "
               f"cache), warm {b['warm_s']:.1f} s (engine {b['warm_engine_s']:.2f} s; import "
               f"{b['import_s']:.2f} s, scene with packing and bonds {b['scene_s']:.1f} s)")

@@ -453,21 +453,18 @@ def resolution_cost_points(values: Mapping[float, Sequence[float]],
     >>> [p.setting for p in pts][-1], round(pts[0].error, 4), pts[-1].seconds
     ('extrapolated', 0.0165, 21.0)
     """
-    import statistics
+    from dem.observables.convergence import extrapolate, size_stats
 
-    from dem.observables.convergence import extrapolate
-
+    sizes = sorted(values, reverse=True)
+    st = size_stats([h[f] for f in sizes], [list(values[f]) for f in sizes])
     pts = []
-    for f in sorted(values, reverse=True):
-        xs = list(values[f])
-        if len(xs) < 2:
+    for i, f in enumerate(sizes):
+        if st.n[i] < 2:
             continue
-        mean = statistics.fmean(xs)
-        u = statistics.stdev(xs) / math.sqrt(len(xs)) / abs(mean) if mean else math.inf
+        u = float(st.sem[i]) / abs(float(st.mean[i])) if st.mean[i] else math.inf
         pts.append(CostPoint("DEM S2 70°: disk size", f"size={f:g}", f, u, float(sum(seconds[f])),
                              "seed spread (standard uncertainty of the mean; no exact value)"))
     if len(pts) >= 3:
-        sizes = sorted(values, reverse=True)
         e = extrapolate([h[f] for f in sizes], [list(values[f]) for f in sizes])
         total = float(sum(sum(seconds[f]) for f in sizes))
         pts.append(CostPoint("DEM S2 70°: disk size", "extrapolated", 0.0,

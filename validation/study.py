@@ -568,21 +568,14 @@ def front_observables(result: Any) -> dict[str, Any]:
     >>> front_observables(r)["wave_speed"] > 0                          # doctest: +SKIP
     True
     """
-    from dem.joints import zhao2018_joints, zhao2018_rng
     from dem.observables.force_front_paper import (
         eq2_p_wave_speed,
-        joint_cuts,
+        run_joint_cuts,
         threshold_sensitivity,
     )
     from validation.cases.zhao2018_s3_dem import EQ2_CONSTANTS, JOINT_WIDTH
 
-    h = float(result.param("particles__block__height"))
-    length = float(result.param("particles__block__length"))
-    # the joints the scene drew: TJ sets are random, drawn from the scene's seed
-    rng = zhao2018_rng(int(result.param("seed")))
-    cuts = joint_cuts(zhao2018_joints(
-        str(result.param("particles__block__joints")), length, h, rng=rng,
-        spacing=result.param("particles__block__joint_spacing", default=None)), h)
+    cuts = run_joint_cuts(result)  # the joints the scene drew (TJ sets: from its seed)
     sens = threshold_sensitivity(result, (2.5, 5.0, 10.0), cuts, cut_width=JOINT_WIDTH)
     f = sens[5.0]
     vp = eq2_p_wave_speed(*EQ2_CONSTANTS)

@@ -70,7 +70,8 @@ from dem.observables._checks import vector as _vector
 
 __all__ = ["PAPER_THRESHOLD_N", "PAPER_CURVE_SPACING_S", "FrontCurves", "SegmentFit",
            "PaperFront", "disk_force_intensity", "front_curves", "paper_front_speeds",
-           "paper_front", "threshold_sensitivity", "eq2_p_wave_speed", "joint_cuts"]
+           "paper_front", "threshold_sensitivity", "eq2_p_wave_speed", "joint_cuts",
+           "run_joint_cuts"]
 
 #: Zhao et al. (2018) Fig. 3: "a force intensity value of 5 N" (N)
 PAPER_THRESHOLD_N = 5.0
@@ -335,6 +336,15 @@ def _line(t: np.ndarray, s: np.ndarray) -> tuple[float, float]:
     return float(a[0]), float(a[1])
 
 
+def _masked_line(t: np.ndarray, s: np.ndarray, m: np.ndarray, min_curves: int
+                 ) -> tuple[float, float]:
+    """Slope and intercept of the curves ``m``; NaN when fewer than ``min_curves`` or all
+    at one time."""
+    if int(m.sum()) >= min_curves and np.ptp(t[m]) > 0:
+        return _line(t[m], s[m])
+    return math.nan, math.nan
+
+
 def _first_time(t: np.ndarray, s: np.ndarray, level: float) -> float:
     """First time the (non-decreasing) front position reaches ``level``, interpolated."""
     k = np.flatnonzero(s >= level)
@@ -417,8 +427,7 @@ def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
         return t[adv], s[adv]
 
     ta, sa = advancing(t, s)
-    m = sa <= nf
-    nfs = _line(ta[m], sa[m])[0] if int(m.sum()) >= min_curves and np.ptp(ta[m]) > 0 else math.nan
+    nfs = _masked_line(ta, sa, sa <= nf, min_curves)[0]
     if s.size > 1 and math.isfinite(nfs) and nfs > 0.0:
         # the stress-free rear face: beyond the last joint zone the first wave ends at the
         # first curve after which the front advances by less than stall_ratio of the
@@ -440,10 +449,7 @@ def paper_front_speeds(curves: FrontCurves, cuts: Sequence[float] = (), *,
         lo, hi = (a + zone if math.isfinite(a) else 0.0), (b - zone if math.isfinite(b)
                                                              else curves.length)
         m = (s >= lo) & (s < hi) if math.isfinite(b) else (s >= lo)
-        if int(m.sum()) >= min_curves and np.ptp(t[m]) > 0:
-            sp, ic = _line(t[m], s[m])
-        else:
-            sp, ic = math.nan, math.nan
+        sp, ic = _masked_line(t, s, m, min_curves)
         segs.append(SegmentFit(lo=lo, hi=hi, speed=sp, intercept=ic, n=int(m.sum())))
     delays = [segs[k + 1].time_at(c) - segs[k].time_at(c) for k, c in enumerate(cs)]
     return PaperFront(segments=segs, delays=delays, near_field_speed=nfs, near_field=nf,
@@ -479,6 +485,32 @@ def joint_cuts(joints: Sequence[Any], height: float) -> tuple[float, ...]:
             continue
         out.append(j.point[0] + (0.5 * float(height) - j.point[1]) * c / s)
     return tuple(sorted(out))
+
+
+def run_joint_cuts(result: Any, config: str | None = None) -> tuple[float, ...]:
+    """:func:`joint_cuts` of the Zhao 2018 joints a run's scene drew: its configuration
+    (``particles.block.joints``), block size, ``joint_spacing`` and, for the random TJ sets,
+    the scene seed's generator (:func:`dem.joints.zhao2018_rng`, as the scene draws them).
+    ``config`` names another configuration's joints on the same block (e.g. an intact run
+    read through the zones of T2's joint).
+
+    Examples
+    --------
+    >>> import dem
+    >>> r = dem.run(dem.load_scene("s3_zhao2018", config="T3", duration=1e-5),
+    ...             progress=False)                                       # doctest: +SKIP
+    >>> [round(c, 4) for c in run_joint_cuts(r)]                          # doctest: +SKIP
+    [0.0317, 0.0633]
+    """
+    from dem.joints import zhao2018_joints, zhao2018_rng
+
+    h = float(result.param("particles__block__height"))
+    joints = zhao2018_joints(
+        str(config if config is not None else result.param("particles__block__joints")),
+        float(result.param("particles__block__length")), h,
+        rng=zhao2018_rng(int(result.param("seed"))),
+        spacing=result.param("particles__block__joint_spacing", default=None))
+    return joint_cuts(joints, h)
 
 
 def _result_inputs(result: Any, threshold_key: str = "stress_proxy"

@@ -180,13 +180,9 @@ def initial_damage(frames: Mapping[str, Any]) -> float:
 
 def _front(result: Any, config: str) -> Any:
     """The paper's front measure of a run, with the joint cuts of ``config``."""
-    from dem.joints import zhao2018_joints
-    from dem.observables.force_front_paper import joint_cuts, paper_front
+    from dem.observables.force_front_paper import paper_front, run_joint_cuts
 
-    h = float(result.param("particles__block__height"))
-    cuts = joint_cuts(zhao2018_joints(config, float(result.param("particles__block__length")),
-                                      h), h)
-    return paper_front(result, cuts, cut_width=JOINT_WIDTH)
+    return paper_front(result, run_joint_cuts(result, config), cut_width=JOINT_WIDTH)
 
 
 def _measured(quantity: str, s: Spread, unit: str, why: str, digits: int = 3,
