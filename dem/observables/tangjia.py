@@ -170,9 +170,9 @@ def equilibrium_check(result: Any, t_check: float | None = None, *,
 
     Needs the series ``unbalanced_force_ratio``, ``unbalanced_force_ratio_max`` and
     ``kinetic`` (a run with :mod:`dem.effects.base_shaking` and gravity).  Tolerances (ours,
-    stated before the runs): mean ratio ≤ 1e-3 (PFC's default ``solve ratio`` is 1e-5; our
-    dashpots alone, without the local damping PFC uses to settle, reach it only slowly) and
-    E_k / M ≤ 1e-4 J/kg (an rms speed of 1.4 cm/s).
+    stated before the runs): mean ratio ≤ 1e-3 (PFC's default ``solve ratio`` is 1e-5; the
+    paper's dashpots alone reach 1e-3 only slowly, hence the S5 scenes' settle damping,
+    ``effects.local_damping.until``) and E_k / M ≤ 1e-4 J/kg (an rms speed of 1.4 cm/s).
 
     Examples
     --------

@@ -335,5 +335,7 @@ def test_s5_observables_of_a_short_run() -> None:
     shares = o["friction_share"] + o["collision_share"] + o["other_damping_share"]
     assert shares == pytest.approx(1.0, abs=1e-9)
     assert o["t_shaking_start"] == pytest.approx(30.0)
-    assert 0.0 < o["equilibrium_ratio"] < 1.0 and o["equilibrium_ok"] in (0.0, 1.0)
+    # the settle damping brings the mass to equilibrium before the shaking (scene header)
+    assert 0.0 < o["equilibrium_ratio"] < 1e-3 and o["equilibrium_ok"] == 1.0
+    assert o["other_damping_share"] == 0.0  # the settle damping is off during the shaking
     assert math.isfinite(o["mean_speed_phase1"]) and o["broken_after_shaking"] == 0.0

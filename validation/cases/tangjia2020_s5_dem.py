@@ -234,7 +234,7 @@ def evaluate(results: Mapping[RunSpec, Any], tier: str) -> list[Outcome]:
     m(f"collision share ({window})", lambda o: o["partition"]["collision_share"], "-",
       f"normal dashpots (the paper's viscous damping), {shares}")
     m(f"other damping share ({window})", lambda o: o["partition"]["other_damping_share"], "-",
-      f"local damping, {shares} (none declared: 0 by construction)")
+      f"local damping, {shares} (the settle damping ends when the shaking starts: 0 by construction)")
     n_phases = 1 if tier == "fast" else 3
     for p in range(n_phases):
         ph = obs[0]["phases"][p]

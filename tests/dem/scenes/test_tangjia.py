@@ -131,13 +131,17 @@ def test_joints_damping_and_phases_follow_the_paper(ci: dem.Scene, study: dem.Sc
         info = sc.frames["mass"]["joints"]
         assert info["n_joints"] == 19 and info["n_fragments"] == 17 * 4
         e = sc.effects
-        assert "local_damping" not in e
         assert sc.raw["effects"]["contact"]["damping_ratio"] == 0.02
         assert sc.raw["effects"]["terrain"]["damping_ratio"] == 0.21
         assert e["friction"].values["damping_ratio"] == 0.02
         start = e["base_shaking"].values["start"]
         assert start > 0.0
         assert sc.run.duration == start + 45.0 + 45.0
+        # the settle damping (ours: the paper does not say how it reached equilibrium) ends
+        # when the shaking starts, and the override "start" moves both
+        assert e["local_damping"].options["until"] == start
+        moved = dem.load_scene(sc.raw, start=12.0).effects
+        assert moved["local_damping"].options["until"] == moved["base_shaking"].values["start"] == 12.0
 
 
 # ------------------------------------------------------------------------------ records
