@@ -208,7 +208,8 @@ FAMILIES: dict[str, Family] = {
 #: ``crossing_time_j<k>``, ``delay_j<k>`` as well)
 FRONT_OBSERVABLES = ("wave_speed", "wave_speed_over_eq2", "wave_speed_2.5N", "wave_speed_10N",
                      "wave_speed_sub1", "wave_speed_sub2", "wave_speed_sub3",
-                     "crossing_time_j1", "crossing_time_j2", "delay_j1", "delay_j2")
+                     "crossing_time_j1", "crossing_time_j2", "delay_j1", "delay_j2",
+                     "wave_speed_layer1", "wave_speed_layer2", "wave_speed_layer3")
 
 #: plain column names of the summary tables (an observable not here is named as itself)
 LABELS: dict[str, str] = {
@@ -223,6 +224,8 @@ LABELS: dict[str, str] = {
     "wave_speed_sub3": "speed in subdomain 3 (m/s)",
     "crossing_time_j1": "joint 1 crossing time (s)", "crossing_time_j2": "joint 2 crossing time (s)",
     "delay_j1": "joint 1 delay (s)", "delay_j2": "joint 2 delay (s)",
+    "wave_speed_layer1": "speed in layer 1 (m/s)", "wave_speed_layer2": "speed in layer 2 (m/s)",
+    "wave_speed_layer3": "speed in layer 3 (m/s)",
     "front_phi_v": "front phi_v", "rear_phi_v": "rear phi_v", "whole_phi_v": "whole phi_v",
     "front_phi_E": "front phi_E", "rear_phi_E": "rear phi_E", "whole_phi_E": "whole phi_E",
     "t_separation": "separation time (s)", "cracked": "joint cracked (share of seeds)",
@@ -558,7 +561,9 @@ def front_observables(result: Any) -> dict[str, Any]:
     the threshold (the sensitivity to the per-contact mapping of the 5 N);
     ``wave_speed_sub<k>`` the speed in subdomain k from the impact end;
     ``crossing_time_j<k>`` and ``delay_j<k>`` (s) at joint k (NaN where the first wave does
-    not cross it); ``n_cuts``.
+    not cross it); ``n_cuts``; with longitudinal joints ``wave_speed_layer<k>``, the
+    near-field speed read in layer k from the base
+    (:func:`dem.observables.force_front_paper.paper_front_layers`), and ``n_layers``.
 
     Examples
     --------
@@ -570,7 +575,9 @@ def front_observables(result: Any) -> dict[str, Any]:
     """
     from dem.observables.force_front_paper import (
         eq2_p_wave_speed,
+        paper_front_layers,
         run_joint_cuts,
+        run_joint_layers,
         threshold_sensitivity,
     )
     from validation.cases.zhao2018_s3_dem import EQ2_CONSTANTS, JOINT_WIDTH
@@ -589,6 +596,12 @@ def front_observables(result: Any) -> dict[str, Any]:
     for k in range(len(f.cuts)):
         out[f"crossing_time_j{k + 1}"] = float(f.crossing_times[k])
         out[f"delay_j{k + 1}"] = float(f.delays[k])
+    layers = run_joint_layers(result)
+    if layers:
+        fl = paper_front_layers(result, layers, cuts, cut_width=JOINT_WIDTH)
+        out["n_layers"] = len(fl)
+        for k, lf in enumerate(fl):
+            out[f"wave_speed_layer{k + 1}"] = float(lf.near_field_speed)
     return out
 
 
@@ -1245,7 +1258,7 @@ def _known_observables(family: str, boost_only: bool, front: bool = False) -> li
     if boost_only:
         return ["boost", "t_end", "steps"]
     if front:
-        return [*FRONT_OBSERVABLES, "v_p_eq2", "n_cuts", "t_end", "steps"]
+        return [*FRONT_OBSERVABLES, "v_p_eq2", "n_cuts", "n_layers", "t_end", "steps"]
     out = ["boost", "damage", "fragments", "weibull_d_c", "weibull_nu", "weibull_r2",
            "E_frag_over_E0", "E_diss_over_E0", "residual", "L_s", "L95", "L_c", "H_over_L",
            "t_end", "steps"]

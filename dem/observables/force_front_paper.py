@@ -52,6 +52,14 @@ Definitions (this module)
 * **Near-field speed**: the slope over the curves with the front within ``near_field`` of the
   impact end (default: the first subdomain up to the first joint zone, or the first half of
   the block when intact).
+* **Per layer** (ours; joints along u, the paper's T4/T5): longitudinal joints split the
+  block into layers that the wave runs along side by side, and a debonded or gouge-filled
+  joint carries little force across, so each layer has its own front; the median over the
+  bands of the whole block then mixes fronts at different positions.  The layer reading
+  takes the disks of one layer — between the longitudinal joints' v positions at the
+  block's mid-length, less each joint zone (1.5 w of a joint, as along u) — and reads the
+  same curves, subdomains and near-field speed from them alone
+  (:func:`front_curves_layers`, :func:`paper_front_layers`).
 """
 
 from __future__ import annotations
@@ -71,7 +79,8 @@ from dem.observables._checks import vector as _vector
 __all__ = ["PAPER_THRESHOLD_N", "PAPER_CURVE_SPACING_S", "FrontCurves", "SegmentFit",
            "PaperFront", "disk_force_intensity", "front_curves", "paper_front_speeds",
            "paper_front", "threshold_sensitivity", "eq2_p_wave_speed", "joint_cuts",
-           "run_joint_cuts"]
+           "run_joint_cuts", "layer_cuts", "run_joint_layers", "front_curves_layers",
+           "paper_front_layers"]
 
 #: Zhao et al. (2018) Fig. 3: "a force intensity value of 5 N" (N)
 PAPER_THRESHOLD_N = 5.0
@@ -487,6 +496,62 @@ def joint_cuts(joints: Sequence[Any], height: float) -> tuple[float, ...]:
     return tuple(sorted(out))
 
 
+def layer_cuts(joints: Sequence[Any]) -> tuple[float, ...]:
+    """v positions (m) of the longitudinal joints (parallel to u): the boundaries of the
+    layers (:func:`paper_front_layers`).
+
+    Every other joint crosses the block's length and is a cut of :func:`joint_cuts`, so a
+    joint is either a layer boundary or a cut, never both.
+
+    Parameters
+    ----------
+    joints : sequence of dem.joints.Joint
+        Joints in the block frame.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> from dem.joints import zhao2018_joints
+    >>> [round(c, 4) for c in layer_cuts(zhao2018_joints("T5", 0.095, 0.0475))]
+    [0.0158, 0.0317]
+    >>> layer_cuts(zhao2018_joints("T2", 0.095, 0.0475))
+    ()
+    """
+    return tuple(sorted(float(j.point[1]) for j in joints if abs(j.direction[1]) < 1e-12))
+
+
+def _run_joints(result: Any, config: str | None) -> tuple[list[Any], float, float]:
+    """The Zhao 2018 joints a run's scene drew, with the block's length and height (m)."""
+    from dem.joints import zhao2018_joints, zhao2018_rng
+
+    length = float(result.param("particles__block__length"))
+    h = float(result.param("particles__block__height"))
+    joints = zhao2018_joints(
+        str(config if config is not None else result.param("particles__block__joints")),
+        length, h, rng=zhao2018_rng(int(result.param("seed"))),
+        spacing=result.param("particles__block__joint_spacing", default=None))
+    return list(joints), length, h
+
+
+def run_joint_layers(result: Any, config: str | None = None) -> tuple[float, ...]:
+    """:func:`layer_cuts` of the Zhao 2018 joints a run's scene drew (as
+    :func:`run_joint_cuts` finds them).
+
+    Examples
+    --------
+    >>> import dem
+    >>> r = dem.run(dem.load_scene("s3_zhao2018", config="T4", duration=1e-5),
+    ...             progress=False)                                       # doctest: +SKIP
+    >>> [round(c, 4) for c in run_joint_layers(r)]                        # doctest: +SKIP
+    [0.0237]
+    """
+    joints, _, _ = _run_joints(result, config)
+    return layer_cuts(joints)
+
+
 def run_joint_cuts(result: Any, config: str | None = None) -> tuple[float, ...]:
     """:func:`joint_cuts` of the Zhao 2018 joints a run's scene drew: its configuration
     (``particles.block.joints``), block size, ``joint_spacing`` and, for the random TJ sets,
@@ -502,14 +567,7 @@ def run_joint_cuts(result: Any, config: str | None = None) -> tuple[float, ...]:
     >>> [round(c, 4) for c in run_joint_cuts(r)]                          # doctest: +SKIP
     [0.0317, 0.0633]
     """
-    from dem.joints import zhao2018_joints, zhao2018_rng
-
-    h = float(result.param("particles__block__height"))
-    joints = zhao2018_joints(
-        str(config if config is not None else result.param("particles__block__joints")),
-        float(result.param("particles__block__length")), h,
-        rng=zhao2018_rng(int(result.param("seed"))),
-        spacing=result.param("particles__block__joint_spacing", default=None))
+    joints, _, h = _run_joints(result, config)
     return joint_cuts(joints, h)
 
 
@@ -587,3 +645,92 @@ def threshold_sensitivity(result: Any, thresholds: Sequence[float] = (2.5, 5.0, 
     """
     return {float(th): paper_front(result, cuts, cut_width=cut_width, threshold=th,
                                    spacing=spacing) for th in thresholds}
+
+
+def front_curves_layers(times: ArrayLike, u: ArrayLike, v: ArrayLike, intensity: ArrayLike,
+                        layers: Sequence[float], *, cut_width: float = 0.0,
+                        **kwargs: Any) -> list[FrontCurves]:
+    """:func:`front_curves` of each layer between the longitudinal joints (module docstring).
+
+    Parameters
+    ----------
+    times, u, v, intensity
+        As :func:`front_curves`.
+    layers : sequence of float
+        The joints' v positions (m, :func:`layer_cuts`); no joint gives one layer, the
+        whole block.
+    cut_width : float, optional
+        Joint band width w (m): disks within 1.5 w of a joint's v are in no layer.
+    **kwargs
+        Passed to :func:`front_curves` (threshold, spacing, t_impact, band_width, length,
+        end_margin).
+
+    Returns
+    -------
+    list of FrontCurves
+        From the base (smallest v) up.
+
+    Raises
+    ------
+    ValueError
+        A layer with no disk (joints closer than their zones).
+
+    Examples
+    --------
+    Two layers, the upper one reached 20 μs later, both at 1000 m/s:
+
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 2e-4, 2e-6)
+    >>> u = np.repeat(np.linspace(0.0, 0.1, 101), 8); v = np.tile(np.linspace(0, .04, 8), 101)
+    >>> f = np.where(t[:, None] >= u[None, :] / 1000.0 + 2e-5 * (v[None, :] > 0.02), 10.0, 0.0)
+    >>> cs = front_curves_layers(t, u, v, f, [0.02], cut_width=0.002, band_width=0.005)
+    >>> [round(paper_front_speeds(c).near_field_speed, -2) for c in cs]
+    [1000.0, 1000.0]
+    """
+    va = _finite("v", _vector("v", v), units="m")
+    zone = 1.5 * float(cut_width)
+    edges = [-math.inf, *sorted(float(c) for c in layers), math.inf]
+    out = []
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        m = (va >= lo + zone) & (va < hi - zone)
+        if not m.any():
+            raise ValueError(f"layer v in [{lo:g}, {hi:g}) m holds no disk outside the joint "
+                             f"zones ({zone:g} m either side of a joint)")
+        out.append(front_curves(times, np.asarray(u, dtype=float)[m], va[m],
+                                np.asarray(intensity, dtype=float)[:, m], **kwargs))
+    return out
+
+
+def paper_front_layers(result: Any, layers: Sequence[float], cuts: Sequence[float] = (), *,
+                       cut_width: float = 0.0, threshold: float = PAPER_THRESHOLD_N,
+                       spacing: float = PAPER_CURVE_SPACING_S) -> list[PaperFront]:
+    """:func:`paper_front` read in each layer between longitudinal joints (module
+    docstring): one :class:`PaperFront` per layer, from the base up.
+
+    Parameters
+    ----------
+    result : dem.Result
+        As :func:`paper_front`.
+    layers : sequence of float
+        The longitudinal joints' v positions (m, :func:`run_joint_layers`).
+    cuts, cut_width, threshold, spacing
+        As :func:`paper_front` (the transversal joints' u positions, the band width w).
+
+    Returns
+    -------
+    list of PaperFront
+
+    Examples
+    --------
+    >>> import dem
+    >>> r = dem.run(dem.load_scene("s3_zhao2018", config="T4", duration=3e-4,
+    ...                            front_cadence=2e-6), progress=False)  # doctest: +SKIP
+    >>> len(paper_front_layers(r, run_joint_layers(r), cut_width=3e-3))  # doctest: +SKIP
+    2
+    """
+    ts, u, v, f, t_imp, frame = _result_inputs(result)
+    rmax = float(np.max(result.snapshots[0]["radius"]))
+    curves = front_curves_layers(ts, u, v, f, layers, cut_width=cut_width,
+                                 threshold=threshold, spacing=spacing, t_impact=t_imp,
+                                 band_width=2.0 * rmax, length=float(frame.length))
+    return [paper_front_speeds(c, cuts, cut_width=cut_width) for c in curves]

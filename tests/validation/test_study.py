@@ -251,7 +251,7 @@ def test_front_points_are_the_cases_short_front_runs() -> None:
         study_points("s3", ["T1"], 1, [1.0], "ci", front=True, boost_only=True)
 
 
-@pytest.mark.parametrize("config", ["T1", "T2", "TJ1"])
+@pytest.mark.parametrize("config", ["T1", "T2", "T4", "TJ1"])
 def test_front_observables_are_the_paper_front_of_the_run(config: str) -> None:
     """The study's front observables are dem's paper_front of the run with the
     configuration's joint cuts: one subdomain more than joints, the Eq. 2 ratio over the
@@ -269,6 +269,16 @@ def test_front_observables_are_the_paper_front_of_the_run(config: str) -> None:
         return  # at CI size the first subdomain holds < 2 curves: no near-field line
     if config == "T1":                           # no joint: no cut
         assert o["wave_speed"] == pytest.approx(paper_front(r).near_field_speed)
+    if config == "T4":  # one longitudinal joint: two layers, each read on its own disks
+        from dem.observables.force_front_paper import paper_front_layers, run_joint_layers
+
+        fl = paper_front_layers(r, run_joint_layers(r), cut_width=3e-3)
+        assert o["n_layers"] == 2 and o["n_cuts"] == 0
+        assert [o["wave_speed_layer1"], o["wave_speed_layer2"]] == pytest.approx(
+            [f.near_field_speed for f in fl], nan_ok=True)
+        assert math.isfinite(o["wave_speed_layer1"])
+    else:
+        assert "n_layers" not in o
     assert o["wave_speed_over_eq2"] == pytest.approx(o["wave_speed"] / 1132.0, rel=2e-3)
     assert "wave_speed_sub2" in o if config == "T2" else "wave_speed_sub2" not in o
     assert math.isfinite(o["wave_speed"]) and o["wave_speed"] > 0

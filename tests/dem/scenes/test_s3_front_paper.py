@@ -153,3 +153,40 @@ def test_subdomain_speeds_leave_out_the_joint_zone_and_the_rear_face_stall():
     with pytest.raises(ValueError, match="stall_ratio"):
         paper_front_speeds(front_curves(times, u, v, f, band_width=H / 10, length=L),
                            stall_ratio=1.0)
+
+
+def test_layers_between_longitudinal_joints_keep_their_own_fronts():
+    """A longitudinal joint at v = H/2 with the upper layer's front at half the speed: each
+    layer's reading recovers its speed, and the whole-block median (half the bands in each
+    layer) gives neither."""
+    from dem.observables.force_front_paper import front_curves_layers
+
+    rng = np.random.default_rng(5)
+    u, v = _block(rng)
+    v_lo, v_hi, w = 1100.0, 550.0, 3e-3
+    arr = 3e-6 + u / np.where(v < 0.5 * H, v_lo, v_hi)
+    times = np.arange(0.0, 4e-4, 1e-6)
+    f = _signal(times, arr)
+    kw = {"band_width": H / 10, "length": L}
+    low, high = front_curves_layers(times, u, v, f, [0.5 * H], cut_width=w, **kw)
+    assert paper_front_speeds(low).near_field_speed == pytest.approx(v_lo, rel=0.05)
+    assert paper_front_speeds(high).near_field_speed == pytest.approx(v_hi, rel=0.05)
+    whole = paper_front_speeds(front_curves(times, u, v, f, **kw)).near_field_speed
+    assert not (abs(whole - v_lo) < 0.05 * v_lo or abs(whole - v_hi) < 0.05 * v_hi)
+    # the joint zone (1.5 w either side) is in no layer; a layer with no disk is refused
+    assert np.nanmax(low.curve_u) <= L
+    with pytest.raises(ValueError, match="holds no disk"):
+        front_curves_layers(times, u, v, f, [0.02, 0.021], cut_width=w, **kw)
+
+
+def test_layer_cuts_of_longitudinal_joints():
+    from dem.observables.force_front_paper import layer_cuts
+
+    assert layer_cuts(zhao2018_joints("T4", L, H)) == pytest.approx((0.5 * H,))
+    assert layer_cuts(zhao2018_joints("T5", L, H)) == pytest.approx((H / 3, 2 * H / 3))
+    assert layer_cuts(zhao2018_joints("T6", L, H)) == pytest.approx((0.5 * H,))
+    assert joint_cuts(zhao2018_joints("T6", L, H), H) == pytest.approx((0.5 * L,))
+    assert layer_cuts(zhao2018_joints("T3", L, H)) == ()
+    # a random set's inclined joints are cuts, never layers
+    tj = zhao2018_joints("TJ1", L, H, rng=np.random.default_rng(1))
+    assert len(layer_cuts(tj)) + len(joint_cuts(tj, H)) == len(tj)
