@@ -204,12 +204,19 @@ FAMILIES: dict[str, Family] = {
                   "balance_relative")),
 }
 
-#: observables of an S3 ``--front`` run (per subdomain and joint: ``wave_speed_sub<k>``,
-#: ``crossing_time_j<k>``, ``delay_j<k>`` as well)
+#: the numbered front observables (prefix -> plain label with {} for k, how many tabulated)
+_FRONT_NUMBERED = {
+    "wave_speed_sub": ("speed in subdomain {} (m/s)", 3),
+    "crossing_time_j": ("joint {} crossing time (s)", 2),
+    "delay_j": ("joint {} delay (s)", 2),
+    "wave_speed_layer": ("speed in layer {} (m/s)", 3),
+}
+
+#: observables of an S3 ``--front`` run (per subdomain, joint and layer: ``wave_speed_sub<k>``,
+#: ``crossing_time_j<k>``, ``delay_j<k>``, ``wave_speed_layer<k>`` as well)
 FRONT_OBSERVABLES = ("wave_speed", "wave_speed_over_eq2", "wave_speed_2.5N", "wave_speed_10N",
-                     "wave_speed_sub1", "wave_speed_sub2", "wave_speed_sub3",
-                     "crossing_time_j1", "crossing_time_j2", "delay_j1", "delay_j2",
-                     "wave_speed_layer1", "wave_speed_layer2", "wave_speed_layer3")
+                     *(f"{pre}{k}" for pre, (_, n) in _FRONT_NUMBERED.items()
+                       for k in range(1, n + 1)))
 
 #: plain column names of the summary tables (an observable not here is named as itself)
 LABELS: dict[str, str] = {
@@ -219,13 +226,8 @@ LABELS: dict[str, str] = {
     "front_speed": "earlier front speed (m/s)",
     "wave_speed": "wave speed (m/s)", "wave_speed_over_eq2": "wave speed / Eq. 2",
     "wave_speed_2.5N": "wave speed at 2.5 N (m/s)", "wave_speed_10N": "wave speed at 10 N (m/s)",
-    "wave_speed_sub1": "speed in subdomain 1 (m/s)",
-    "wave_speed_sub2": "speed in subdomain 2 (m/s)",
-    "wave_speed_sub3": "speed in subdomain 3 (m/s)",
-    "crossing_time_j1": "joint 1 crossing time (s)", "crossing_time_j2": "joint 2 crossing time (s)",
-    "delay_j1": "joint 1 delay (s)", "delay_j2": "joint 2 delay (s)",
-    "wave_speed_layer1": "speed in layer 1 (m/s)", "wave_speed_layer2": "speed in layer 2 (m/s)",
-    "wave_speed_layer3": "speed in layer 3 (m/s)",
+    **{f"{pre}{k}": label.format(k) for pre, (label, n) in _FRONT_NUMBERED.items()
+       for k in range(1, n + 1)},
     "front_phi_v": "front phi_v", "rear_phi_v": "rear phi_v", "whole_phi_v": "whole phi_v",
     "front_phi_E": "front phi_E", "rear_phi_E": "rear phi_E", "whole_phi_E": "whole phi_E",
     "t_separation": "separation time (s)", "cracked": "joint cracked (share of seeds)",

@@ -625,11 +625,9 @@ def paper_front(result: Any, cuts: Sequence[float] = (), *, cut_width: float = 0
     >>> paper_front(r).near_field_speed > 0                               # doctest: +SKIP
     True
     """
-    ts, u, v, f, t_imp, frame = _result_inputs(result)
-    rmax = float(np.max(result.snapshots[0]["radius"]))
-    curves = front_curves(ts, u, v, f, threshold=threshold, spacing=spacing, t_impact=t_imp,
-                          band_width=2.0 * rmax, length=float(frame.length))
-    return paper_front_speeds(curves, cuts, cut_width=cut_width, near_field=near_field)
+    # no longitudinal joint: one layer, the whole block
+    return paper_front_layers(result, (), cuts, cut_width=cut_width, threshold=threshold,
+                              spacing=spacing, near_field=near_field)[0]
 
 
 def threshold_sensitivity(result: Any, thresholds: Sequence[float] = (2.5, 5.0, 10.0, 20.0),
@@ -703,7 +701,8 @@ def front_curves_layers(times: ArrayLike, u: ArrayLike, v: ArrayLike, intensity:
 
 def paper_front_layers(result: Any, layers: Sequence[float], cuts: Sequence[float] = (), *,
                        cut_width: float = 0.0, threshold: float = PAPER_THRESHOLD_N,
-                       spacing: float = PAPER_CURVE_SPACING_S) -> list[PaperFront]:
+                       spacing: float = PAPER_CURVE_SPACING_S,
+                       near_field: float | None = None) -> list[PaperFront]:
     """:func:`paper_front` read in each layer between longitudinal joints (module
     docstring): one :class:`PaperFront` per layer, from the base up.
 
@@ -713,7 +712,7 @@ def paper_front_layers(result: Any, layers: Sequence[float], cuts: Sequence[floa
         As :func:`paper_front`.
     layers : sequence of float
         The longitudinal joints' v positions (m, :func:`run_joint_layers`).
-    cuts, cut_width, threshold, spacing
+    cuts, cut_width, threshold, spacing, near_field
         As :func:`paper_front` (the transversal joints' u positions, the band width w).
 
     Returns
@@ -733,4 +732,5 @@ def paper_front_layers(result: Any, layers: Sequence[float], cuts: Sequence[floa
     curves = front_curves_layers(ts, u, v, f, layers, cut_width=cut_width,
                                  threshold=threshold, spacing=spacing, t_impact=t_imp,
                                  band_width=2.0 * rmax, length=float(frame.length))
-    return [paper_front_speeds(c, cuts, cut_width=cut_width) for c in curves]
+    return [paper_front_speeds(c, cuts, cut_width=cut_width, near_field=near_field)
+            for c in curves]
